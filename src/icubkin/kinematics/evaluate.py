@@ -1,0 +1,82 @@
+"""Forward kinematics and Jacobians of a compiled model, for one configuration or a batch.
+
+Every function takes ``q`` of shape ``(..., n)`` (``n = len(joint_names)``) and
+returns arrays with the same leading axes. The one-configuration case takes a
+short path (no reshaping) because its per-call overhead is what a control
+loop pays.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..kernels.fk import fk_all as _fk_all
+from ..kernels.fk import fk_all_batch as _fk_all_batch
+from ..kernels.fk import fk_path as _fk_path
+from ..kernels.fk import fk_path_batch as _fk_path_batch
+from ..kernels.jacobian import jacobian_path as _jac_path
+from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
+from .inputs import as_batch, non_finite_error, shape_error
+
+if TYPE_CHECKING:
+    from ..model.compiled import CompiledModel
+
+
+def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
+    """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]."""
+    a = np.asarray(q, dtype=np.float64)
+    if a.ndim == 1:
+        if a.shape[0] != model.nq:
+            raise shape_error(a, names)
+        out = np.empty((4, 4))
+        if not _fk_path(model.ints, model.geo, a, out):
+            raise non_finite_error(a, names)
+        return out
+    Q, batch = as_batch(a, names)
+    out = np.empty((Q.shape[0], 4, 4))
+    if not _fk_path_batch(model.ints, model.geo, Q, out):
+        raise non_finite_error(Q, names)
+    return out.reshape(batch + (4, 4))
+
+
+def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
+    """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m]."""
+    Q, batch = as_batch(q, names)
+    m = model.ints.shape[0]
+    out = np.empty((Q.shape[0], m, 4, 4))
+    if Q.shape[0] == 1:
+        ok = _fk_all(model.ints, model.geo, Q[0], out[0])
+    else:
+        ok = _fk_all_batch(model.ints, model.geo, Q, out)
+    if not ok:
+        raise non_finite_error(Q, names)
+    return out.reshape(batch + (m, 4, 4))
+
+
+def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool = False):
+    """Geometric Jacobian ``(..., 6, n)`` of a serial path's tip.
+
+    Rows (vx, vy, vz, wx, wy, wz); reference point at the tip; expressed in the
+    path's base frame (KDL's ``ChainJntToJacSolver``). With ``with_pose`` the
+    tip frame ``(..., 4, 4)`` comes too, from the same pass.
+    """
+    a = np.asarray(q, dtype=np.float64)
+    n = model.nq
+    if a.ndim == 1:
+        if a.shape[0] != n:
+            raise shape_error(a, names)
+        T = np.empty((4, 4))
+        J = np.empty((6, n))
+        if not _jac_path(model.ints, model.geo, a, T, J):
+            raise non_finite_error(a, names)
+        return (J, T) if with_pose else J
+    Q, batch = as_batch(a, names)
+    T = np.empty((Q.shape[0], 4, 4))
+    J = np.empty((Q.shape[0], 6, n))
+    if not _jac_path_batch(model.ints, model.geo, Q, T, J):
+        raise non_finite_error(Q, names)
+    J = J.reshape(batch + (6, n))
+    return (J, T.reshape(batch + (4, 4))) if with_pose else J

@@ -1,0 +1,13 @@
+"""Describe a robot in KDL's vocabulary: joints, segments, chains, trees; and compile it."""
+
+from .chain import Chain
+from .compiled import CompiledModel
+from .dh import DHConvention, DHRow, segments_from_dh
+from .joint import Joint, JointType
+from .segment import Segment
+from .tree import FLOATING_BASE_JOINTS, Tree
+
+__all__ = [
+    "Joint", "JointType", "Segment", "Chain", "Tree", "DHRow", "DHConvention",
+    "segments_from_dh", "CompiledModel", "FLOATING_BASE_JOINTS",
+]

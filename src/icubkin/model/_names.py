@@ -1,0 +1,65 @@
+"""Name bookkeeping shared by chains and trees."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
+
+from ..errors import DuplicateNameError, NonFiniteError, UnknownNameError
+from .joint import Joint
+from .segment import Segment
+
+
+def moving_joints(segments: Iterable[Segment]) -> tuple[Joint, ...]:
+    """The moving joints in order, checking that their names are unique."""
+    joints = tuple(s.joint for s in segments if s.joint.is_moving)
+    seen: set[str] = set()
+    for j in joints:
+        if not j.name:
+            raise DuplicateNameError("every moving joint needs a name")
+        if j.name in seen:
+            raise DuplicateNameError(f"two moving joints are named {j.name!r}")
+        seen.add(j.name)
+    return joints
+
+
+def unique_segment_names(segments: Iterable[Segment], reserved: Iterable[str] = ()) -> dict[str, int]:
+    index: dict[str, int] = {}
+    taken = set(reserved)
+    for k, s in enumerate(segments):
+        if s.name in index or s.name in taken:
+            raise DuplicateNameError(f"two segments are named {s.name!r}")
+        index[s.name] = k
+    return index
+
+
+def limits(joints: Sequence[Joint]) -> tuple[np.ndarray, np.ndarray]:
+    lo = np.array([j.lower for j in joints], dtype=np.float64)
+    up = np.array([j.upper for j in joints], dtype=np.float64)
+    lo.setflags(write=False)
+    up.setflags(write=False)
+    return lo, up
+
+
+def q_from_mapping(values: Mapping[str, float], names: Sequence[str], default: float | Sequence[float] = 0.0) -> np.ndarray:
+    """A q vector (n,) from ``{joint name: value}``; joints not named take ``default``."""
+    q = np.array(np.broadcast_to(np.asarray(default, dtype=np.float64), (len(names),)))
+    index = {n: i for i, n in enumerate(names)}
+    for name, v in values.items():
+        if name not in index:
+            raise UnknownNameError(name, names, "joint")
+        v = float(v)
+        if not np.isfinite(v):
+            raise NonFiniteError(f"joint {name!r} = {v}")
+        q[index[name]] = v
+    return q
+
+
+def sample_within(lower: np.ndarray, upper: np.ndarray, n: int | None, seed) -> np.ndarray:
+    """Uniform random q within the limits ((n, dof) or (dof,)); unlimited joints take [-pi, pi]."""
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(lower), lower, -np.pi)
+    up = np.where(np.isfinite(upper), upper, np.pi)
+    shape = (len(lo),) if n is None else (n, len(lo))
+    return lo + (up - lo) * rng.random(shape)

@@ -1,0 +1,154 @@
+"""Chains: segments in series from a base frame to a tip (KDL's ``Chain``)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from functools import cached_property
+
+import numpy as np
+
+from ..errors import ModelError, UnknownNameError
+from ..kinematics import evaluate
+from . import _names
+from .compiled import CompiledModel, compile_segments
+from .segment import Segment
+
+__all__ = ["Chain"]
+
+
+class Chain:
+    """An immutable serial chain.
+
+    Frames: the chain's *base frame* (named ``base_name``) is the root frame of
+    its first segment; ``fk`` and ``jacobian`` express everything in it.
+    ``q`` has one value per moving joint, in root-to-tip order
+    (``joint_names``), in radians (metres for prismatic joints).
+
+    Args:
+        segments: the segments, base to tip.
+        base_name: name of the base frame (a tree's segment when the chain comes from ``Tree.chain``).
+    """
+
+    def __init__(self, segments: Iterable[Segment] = (), base_name: str = "base"):
+        segs = tuple(segments)
+        for s in segs:
+            if not isinstance(s, Segment):
+                raise ModelError(f"a chain holds Segments, got {type(s).__name__}")
+        self._segments = segs
+        self._base_name = str(base_name)
+        self._index = _names.unique_segment_names(segs, reserved=(self._base_name,))
+        self._joints = _names.moving_joints(segs)
+
+    # --- building ---------------------------------------------------------------------
+    @classmethod
+    def from_dh(cls, rows, convention="standard", base=None, base_name: str = "base") -> Chain:
+        """A chain from Denavit-Hartenberg rows; see :func:`icubkin.model.dh.segments_from_dh`."""
+        from .dh import segments_from_dh
+
+        return cls(segments_from_dh(rows, convention, base), base_name)
+
+    def add_segment(self, segment: Segment) -> Chain:
+        """A new chain with ``segment`` appended at the tip."""
+        return Chain(self._segments + (segment,), self._base_name)
+
+    def add_chain(self, chain: Chain) -> Chain:
+        """A new chain with every segment of ``chain`` appended at the tip."""
+        return Chain(self._segments + tuple(chain.segments), self._base_name)
+
+    __add__ = add_chain
+
+    # --- description ------------------------------------------------------------------
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        return self._segments
+
+    @property
+    def base_name(self) -> str:
+        return self._base_name
+
+    @property
+    def tip_name(self) -> str:
+        return self._segments[-1].name if self._segments else self._base_name
+
+    @property
+    def segment_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self._segments)
+
+    @property
+    def joints(self):
+        """The moving joints, base to tip."""
+        return self._joints
+
+    @cached_property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self._joints)
+
+    @property
+    def nq(self) -> int:
+        """Number of moving joints (KDL's ``getNrOfJoints``)."""
+        return len(self._joints)
+
+    @cached_property
+    def _limits(self):
+        return _names.limits(self._joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower joint limits (nq,) [rad or m], read-only."""
+        return self._limits[0]
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper joint limits (nq,) [rad or m], read-only."""
+        return self._limits[1]
+
+    def __len__(self) -> int:
+        return len(self._segments)
+
+    def __iter__(self):
+        return iter(self._segments)
+
+    def __repr__(self) -> str:
+        return f"Chain({self._base_name!r} -> {self.tip_name!r}, {len(self)} segments, {self.nq} joints)"
+
+    def q_from_dict(self, values, default=0.0) -> np.ndarray:
+        """q (nq,) from ``{joint name: value}``; the others take ``default``."""
+        return _names.q_from_mapping(values, self.joint_names, default)
+
+    def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
+        """Uniform random configurations within the limits, (n, nq) or (nq,)."""
+        return _names.sample_within(self.lower, self.upper, n, seed)
+
+    # --- evaluation -------------------------------------------------------------------
+    @cached_property
+    def compiled(self) -> CompiledModel:
+        """The flat arrays of this chain (see :mod:`icubkin.model.compiled`)."""
+        cols, k = [], 0
+        for s in self._segments:
+            cols.append(k if s.joint.is_moving else -1)
+            k += s.joint.is_moving
+        parents = list(range(-1, len(self._segments) - 1))
+        return compile_segments(self._segments, parents, cols, self.nq)
+
+    def fk(self, q, segment: str | None = None) -> np.ndarray:
+        """Pose of the tip (or of ``segment``) in the base frame: (..., nq) -> (..., 4, 4) [m]."""
+        if segment is None or segment == self.tip_name:
+            return evaluate.fk_tip(self.compiled, q, self.joint_names)
+        if segment == self._base_name:
+            return np.broadcast_to(np.eye(4), np.shape(q)[:-1] + (4, 4)).copy()
+        if segment not in self._index:
+            raise UnknownNameError(segment, (self._base_name,) + self.segment_names, "segment")
+        return self.fk_all(q)[..., self._index[segment], :, :]
+
+    def fk_all(self, q) -> np.ndarray:
+        """Pose of every segment's tip in the base frame: (..., nq) -> (..., len(self), 4, 4)."""
+        return evaluate.fk_all(self.compiled, q, self.joint_names)
+
+    def jacobian(self, q, with_pose: bool = False):
+        """Geometric Jacobian of the tip, (..., nq) -> (..., 6, nq).
+
+        Rows (vx, vy, vz, wx, wy, wz) [m/s, rad/s per unit joint velocity];
+        reference point at the tip; expressed in the base frame (KDL's
+        ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
+        """
+        return evaluate.jacobian_tip(self.compiled, q, self.joint_names, with_pose)

@@ -1,0 +1,70 @@
+"""Compilation of a description into the flat, read-only arrays the kernels read.
+
+This is pinocchio's *Model*: built once per chain or tree (cached on the
+immutable description), in topological order:
+
+- ``ints`` (m, 3) int64: parent index (-1 for the base), joint type
+  (:class:`JointType`), column of ``q`` (-1 for a fixed joint);
+- ``geo`` (m, 18) float64: the joint's origin (3) and unit axis (3) in the
+  segment's root frame, then the *post* frame (rotation 3x3 row-major,
+  translation 3) such that the tip is ``Trans(origin) Motion(axis, q) Post``.
+
+The offset of a joint is folded into ``Post``: rotations about one axis
+commute, so ``Motion(q + offset) = Motion(q) Motion(offset)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import spatial
+from .joint import JointType
+from .segment import Segment
+
+__all__ = ["CompiledModel", "compile_segments"]
+
+
+@dataclass(frozen=True, eq=False)
+class CompiledModel:
+    """Flat arrays of a serial path or a tree (see the module docstring).
+
+    Attributes:
+        ints: (m, 3) int64. geo: (m, 18) float64.
+        nq: the length of the ``q`` vector the kernels index into.
+    """
+
+    ints: np.ndarray
+    geo: np.ndarray
+    nq: int
+
+
+def _post(seg: Segment) -> np.ndarray:
+    j = seg.joint
+    if j.type == JointType.REVOLUTE:
+        o = np.asarray(j.origin)
+        return spatial.rot_axis(j.axis, j.offset) @ spatial.frame(position=-o) @ seg.f_tip
+    if j.type == JointType.PRISMATIC:
+        return spatial.frame(position=np.asarray(j.axis) * j.offset) @ seg.f_tip
+    return seg.f_tip
+
+
+def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols: Sequence[int], nq: int) -> CompiledModel:
+    """Compile segments (topological order) with parent indices and q columns."""
+    m = len(segments)
+    ints = np.empty((m, 3), dtype=np.int64)
+    geo = np.zeros((m, 18), dtype=np.float64)
+    for k, (seg, par, col) in enumerate(zip(segments, parents, qcols)):
+        j = seg.joint
+        ints[k] = (par, int(j.type), col if j.is_moving else -1)
+        if j.type == JointType.REVOLUTE:
+            geo[k, 0:3] = j.origin
+        geo[k, 3:6] = j.axis
+        post = _post(seg)
+        geo[k, 6:15] = post[:3, :3].ravel()
+        geo[k, 15:18] = post[:3, 3]
+    ints.setflags(write=False)
+    geo.setflags(write=False)
+    return CompiledModel(ints, geo, nq)

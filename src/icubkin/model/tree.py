@@ -1,0 +1,253 @@
+"""Trees: segments hung under named parents (KDL's ``Tree``).
+
+A tree starts from a root frame (``root``, KDL's "root" segment) and grows by
+hanging segments, or whole chains, under a named segment. It is immutable:
+``add_segment`` and ``add_chain`` return a new tree, so compiled arrays
+cached on a tree are never stale.
+
+With ``floating_base=True`` the root body is joined to a fixed ``world``
+frame by a 6-DoF joint (the seed's section 1.1), modelled as six
+one-DoF joints whose values lead ``q``: ``base_x, base_y, base_z`` [m] then
+``base_yaw, base_pitch, base_roll`` [rad], so the root's pose in the world is
+``Trans(x, y, z) Rz(yaw) Ry(pitch) Rx(roll)`` (KDL's ``Frame(RPY(roll,
+pitch, yaw), p)``). These coordinates are singular at pitch = +-pi/2 only.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from functools import cached_property
+
+import numpy as np
+
+from ..errors import ModelError, UnknownNameError
+from ..kinematics import evaluate
+from . import _names
+from .chain import Chain
+from .compiled import CompiledModel, compile_segments
+from .joint import Joint
+from .segment import Segment
+
+__all__ = ["Tree", "FLOATING_BASE_JOINTS"]
+
+FLOATING_BASE_JOINTS = ("base_x", "base_y", "base_z", "base_yaw", "base_pitch", "base_roll")
+
+
+def _floating_segments(root: str) -> list[Segment]:
+    x, y, z, yaw, pitch, roll = FLOATING_BASE_JOINTS
+    return [
+        Segment(x, Joint.trans_x(x)),
+        Segment(y, Joint.trans_y(y)),
+        Segment(z, Joint.trans_z(z)),
+        Segment(yaw, Joint.rot_z(yaw)),
+        Segment(pitch, Joint.rot_y(pitch)),
+        Segment(root, Joint.rot_x(roll)),
+    ]
+
+
+class Tree:
+    """An immutable kinematic tree.
+
+    Frames: poses are expressed in the tree's *base frame* ``base_name``: the
+    root frame for a fixed base, ``world`` for a floating base. ``q`` holds
+    one value per moving joint in the order the joints were added
+    (``joint_names``); radians, metres for prismatic joints.
+
+    Args:
+        root: name of the root frame (KDL's "root").
+        floating_base: join the root to a ``world`` frame by a 6-DoF joint.
+    """
+
+    def __init__(self, root: str = "root", floating_base: bool = False, *, _segments=(), _parents=()):
+        self._root = str(root)
+        self._floating = bool(floating_base)
+        if not _segments and self._floating:
+            fs = _floating_segments(self._root)
+            _segments, _parents = tuple(fs), tuple(range(-1, len(fs) - 1))
+        self._segments: tuple[Segment, ...] = tuple(_segments)
+        self._parents: tuple[int, ...] = tuple(_parents)
+        reserved = (self.base_name,) if self._floating else (self._root,)
+        self._index = _names.unique_segment_names(self._segments, reserved=reserved)
+        self._joints = _names.moving_joints(self._segments)
+
+    # --- building ---------------------------------------------------------------------
+    def _parent_index(self, parent: str) -> int:
+        if not self._floating and parent == self._root:
+            return -1
+        if parent in self._index:
+            return self._index[parent]
+        raise UnknownNameError(parent, self._names_with_base(), "parent segment")
+
+    def add_segment(self, segment: Segment, parent: str) -> Tree:
+        """A new tree with ``segment`` hung under the segment (or root) named ``parent``."""
+        if not isinstance(segment, Segment):
+            raise ModelError(f"add_segment takes a Segment, got {type(segment).__name__}")
+        p = self._parent_index(parent)
+        return Tree(self._root, self._floating, _segments=self._segments + (segment,), _parents=self._parents + (p,))
+
+    def add_chain(self, chain: Chain | Iterable[Segment], parent: str) -> Tree:
+        """A new tree with the segments of ``chain`` hung in series under ``parent``."""
+        segs = tuple(chain.segments if isinstance(chain, Chain) else chain)
+        p = self._parent_index(parent)
+        n0 = len(self._segments)
+        parents = tuple([p] + [n0 + k for k in range(len(segs) - 1)]) if segs else ()
+        return Tree(self._root, self._floating, _segments=self._segments + segs, _parents=self._parents + parents)
+
+    # --- description ------------------------------------------------------------------
+    @property
+    def root(self) -> str:
+        """Name of the root frame (the root body's frame when floating)."""
+        return self._root
+
+    @property
+    def floating_base(self) -> bool:
+        return self._floating
+
+    @property
+    def base_name(self) -> str:
+        """The frame poses are expressed in: the root, or ``world`` for a floating base."""
+        return "world" if self._floating else self._root
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The segments in topological order (``segment_names`` order)."""
+        return self._segments
+
+    @cached_property
+    def segment_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self._segments)
+
+    @property
+    def joints(self):
+        return self._joints
+
+    @cached_property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self._joints)
+
+    @property
+    def nq(self) -> int:
+        return len(self._joints)
+
+    @cached_property
+    def _limits(self):
+        return _names.limits(self._joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower joint limits (nq,) in ``joint_names`` order, read-only."""
+        return self._limits[0]
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper joint limits (nq,) in ``joint_names`` order, read-only."""
+        return self._limits[1]
+
+    def _names_with_base(self) -> tuple[str, ...]:
+        return (self.base_name,) + self.segment_names
+
+    def segment(self, name: str) -> Segment:
+        return self._segments[self._seg_index(name)]
+
+    def _seg_index(self, name: str) -> int:
+        if name in self._index:
+            return self._index[name]
+        raise UnknownNameError(name, self._names_with_base(), "segment")
+
+    def parent_of(self, name: str) -> str:
+        p = self._parents[self._seg_index(name)]
+        return self.base_name if p < 0 else self._segments[p].name
+
+    def children_of(self, name: str) -> tuple[str, ...]:
+        k = -1 if name == self.base_name else self._seg_index(name)
+        return tuple(s.name for s, p in zip(self._segments, self._parents) if p == k)
+
+    def __repr__(self) -> str:
+        return f"Tree(base {self.base_name!r}, {len(self._segments)} segments, {self.nq} joints)"
+
+    def q_from_dict(self, values, default=0.0) -> np.ndarray:
+        """q (nq,) from ``{joint name: value}``; the others take ``default``."""
+        return _names.q_from_mapping(values, self.joint_names, default)
+
+    def q_to_dict(self, q) -> dict[str, float]:
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape != (self.nq,):
+            raise ModelError(f"q must have shape ({self.nq},), got {q.shape}")
+        return dict(zip(self.joint_names, q.tolist()))
+
+    def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
+        """Uniform random configurations within the limits, (n, nq) or (nq,)."""
+        return _names.sample_within(self.lower, self.upper, n, seed)
+
+    # --- chains -----------------------------------------------------------------------
+    def _path_up(self, name: str) -> list[int]:
+        """Segment indices from ``name`` up to (excluding) the base, ``name`` first."""
+        path = []
+        k = -1 if name == self.base_name else self._seg_index(name)
+        while k >= 0:
+            path.append(k)
+            k = self._parents[k]
+        return path
+
+    def chain(self, tip: str, base: str | None = None) -> Chain:
+        """The chain from ``base`` (default: the base frame) to ``tip`` (KDL's ``Tree::getChain``).
+
+        ``base`` need not be an ancestor of ``tip``: the chain then climbs from
+        ``base`` to the deepest common ancestor (those segments reversed, so
+        their joints turn the other way) and descends to ``tip``. The chain's
+        base frame is the frame of segment ``base``.
+        """
+        base = self.base_name if base is None else base
+        up_tip = self._path_up(tip)
+        up_base = self._path_up(base)
+        common = set(up_tip) & set(up_base)
+        climb = [k for k in up_base if k not in common]
+        descend = [k for k in reversed(up_tip) if k not in common]
+        segs = []
+        for k in climb:
+            p = self._parents[k]
+            segs.append(self._segments[k].reversed(self.base_name if p < 0 else self._segments[p].name))
+        segs.extend(self._segments[k] for k in descend)
+        return Chain(segs, base_name=base)
+
+    # --- evaluation -------------------------------------------------------------------
+    @cached_property
+    def _qcol(self) -> dict[str, int]:
+        return {n: i for i, n in enumerate(self.joint_names)}
+
+    @cached_property
+    def compiled(self) -> CompiledModel:
+        """The flat arrays of the whole tree, segments in ``segment_names`` order."""
+        cols = [self._qcol[s.joint.name] if s.joint.is_moving else -1 for s in self._segments]
+        return compile_segments(self._segments, self._parents, cols, self.nq)
+
+    @cached_property
+    def _tip_models(self) -> dict[str, CompiledModel]:
+        return {}
+
+    def _tip_model(self, tip: str) -> CompiledModel:
+        model = self._tip_models.get(tip)
+        if model is None:
+            path = list(reversed(self._path_up(tip)))
+            segs = [self._segments[k] for k in path]
+            cols = [self._qcol[s.joint.name] if s.joint.is_moving else -1 for s in segs]
+            model = compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
+            self._tip_models[tip] = model
+        return model
+
+    def fk(self, q, tip: str) -> np.ndarray:
+        """Pose of segment ``tip`` in the base frame: q (..., nq) -> (..., 4, 4) [m]."""
+        return evaluate.fk_tip(self._tip_model(tip), q, self.joint_names)
+
+    def fk_all(self, q) -> np.ndarray:
+        """Pose of every segment (``segment_names`` order) in the base frame: (..., nq) -> (..., m, 4, 4)."""
+        return evaluate.fk_all(self.compiled, q, self.joint_names)
+
+    def jacobian(self, q, tip: str, with_pose: bool = False):
+        """Geometric Jacobian of segment ``tip``: q (..., nq) -> (..., 6, nq).
+
+        Rows (vx, vy, vz, wx, wy, wz); reference point at the tip's origin;
+        expressed in the base frame; zero columns for joints off the path
+        from the base to ``tip``. With ``with_pose``, returns ``(J, T_tip)``.
+        """
+        return evaluate.jacobian_tip(self._tip_model(tip), q, self.joint_names, with_pose)

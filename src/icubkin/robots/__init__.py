@@ -1,0 +1,1 @@
+"""Robot models built from published tables."""

@@ -1,0 +1,255 @@
+"""Rigid-body geometry on homogeneous matrices, batched.
+
+A *frame* (KDL's ``Frame``, a pose) is a 4x4 homogeneous matrix ``T`` with a
+rotation ``T[:3, :3]`` and a translation ``T[:3, 3]`` in metres. ``T_a_b``
+maps coordinates in frame ``b`` to coordinates in frame ``a``
+(``p_a = T_a_b @ p_b``). Every function takes leading batch axes: a rotation
+is ``(..., 3, 3)``, a frame ``(..., 4, 4)``, a vector ``(..., 3)``, a twist
+``(..., 6)`` ordered (vx, vy, vz, wx, wy, wz).
+
+Conversions to and from RPY, quaternions and axis-angle go through scipy's
+``Rotation``; the Denavit-Hartenberg frames follow KDL's ``Frame::DH``
+(standard) and ``Frame::DH_Craig1989`` (modified).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .errors import InvalidFrameError, NonFiniteError, ShapeError
+
+__all__ = [
+    "frame",
+    "translation",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "rot_axis",
+    "dh",
+    "dh_modified",
+    "inverse",
+    "compose",
+    "from_rpy",
+    "to_rpy",
+    "from_quat",
+    "to_quat",
+    "from_axis_angle",
+    "to_axis_angle",
+    "diff",
+    "check_frame",
+]
+
+
+def _arr(x, name: str = "value") -> np.ndarray:
+    a = np.asarray(x, dtype=np.float64)
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{name} holds NaN or infinity")
+    return a
+
+
+def _trailing(a: np.ndarray, shape: tuple[int, ...], name: str) -> None:
+    if a.shape[a.ndim - len(shape):] != shape or a.ndim < len(shape):
+        raise ShapeError(f"{name} must have shape (..., {', '.join(map(str, shape))}), got {a.shape}")
+
+
+def frame(rotation=None, position=None) -> np.ndarray:
+    """Build frames from rotations ``(..., 3, 3)`` and positions ``(..., 3)`` [m].
+
+    Either may be omitted (identity rotation, zero position). Returns ``(..., 4, 4)``.
+    """
+    R = np.eye(3) if rotation is None else _arr(rotation, "rotation")
+    p = np.zeros(3) if position is None else _arr(position, "position")
+    _trailing(R, (3, 3), "rotation")
+    _trailing(p, (3,), "position")
+    batch = np.broadcast_shapes(R.shape[:-2], p.shape[:-1])
+    T = np.zeros(batch + (4, 4))
+    T[..., :3, :3] = R
+    T[..., :3, 3] = p
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
+    """A pure translation frame; ``x, y, z`` in metres, scalars or arrays of one shape."""
+    return frame(position=np.stack(np.broadcast_arrays(*map(np.asarray, (x, y, z))), axis=-1))
+
+
+def _rot(angle, i: int, j: int) -> np.ndarray:
+    t = _arr(angle, "angle")
+    c, s = np.cos(t), np.sin(t)
+    T = np.zeros(t.shape + (4, 4))
+    k = 3 - i - j
+    T[..., k, k] = 1.0
+    T[..., 3, 3] = 1.0
+    T[..., i, i] = c
+    T[..., j, j] = c
+    T[..., i, j] = -s
+    T[..., j, i] = s
+    return T
+
+
+def rot_x(angle) -> np.ndarray:
+    """Rotation about x by ``angle`` [rad] as a frame ``(..., 4, 4)``."""
+    return _rot(angle, 1, 2)
+
+
+def rot_y(angle) -> np.ndarray:
+    """Rotation about y by ``angle`` [rad] as a frame ``(..., 4, 4)``."""
+    return _rot(angle, 2, 0)
+
+
+def rot_z(angle) -> np.ndarray:
+    """Rotation about z by ``angle`` [rad] as a frame ``(..., 4, 4)``."""
+    return _rot(angle, 0, 1)
+
+
+def rot_axis(axis, angle) -> np.ndarray:
+    """Rotation about the unit vector ``axis`` (..., 3) by ``angle`` [rad] (Rodrigues)."""
+    a = _arr(axis, "axis")
+    _trailing(a, (3,), "axis")
+    n = np.linalg.norm(a, axis=-1, keepdims=True)
+    if np.any(n < 1e-12):
+        raise ShapeError("axis must be a non-zero vector")
+    rv = a / n * _arr(angle, "angle")[..., None]
+    return frame(Rotation.from_rotvec(rv.reshape(-1, 3)).as_matrix().reshape(rv.shape[:-1] + (3, 3)))
+
+
+def dh(a, alpha, d, theta) -> np.ndarray:
+    """Standard Denavit-Hartenberg frame, KDL's ``Frame::DH(a, alpha, d, theta)``.
+
+    ``T = Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (the seed's eq. 3.2); ``a, d`` in
+    metres, ``alpha, theta`` in radians; arrays broadcast. Returns ``(..., 4, 4)``.
+    """
+    a, alpha, d, theta = np.broadcast_arrays(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    T = np.zeros(a.shape + (4, 4))
+    T[..., 0, :] = np.stack([ct, -st * ca, st * sa, a * ct], axis=-1)
+    T[..., 1, :] = np.stack([st, ct * ca, -ct * sa, a * st], axis=-1)
+    T[..., 2, 1], T[..., 2, 2], T[..., 2, 3] = sa, ca, d
+    T[..., 3, 3] = 1.0
+    return T
+
+
+def dh_modified(a, alpha, d, theta) -> np.ndarray:
+    """Modified (Craig's) DH frame, KDL's ``Frame::DH_Craig1989(a, alpha, d, theta)``.
+
+    ``T = Rx(alpha) Tx(a) Rz(theta) Tz(d)``; ``a, alpha`` belong to the previous
+    link (Craig's ``a_{i-1}, alpha_{i-1}``). Units and shapes as :func:`dh`.
+    """
+    a, alpha, d, theta = np.broadcast_arrays(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
+    return rot_x(alpha) @ translation(a, 0.0 * a, 0.0 * a) @ rot_z(theta) @ translation(0.0 * d, 0.0 * d, d)
+
+
+def inverse(T) -> np.ndarray:
+    """Inverse of rigid frames ``(..., 4, 4)``: ``[R^T, -R^T p]``."""
+    T = np.asarray(T, dtype=np.float64)
+    _trailing(T, (4, 4), "frame")
+    Rt = np.swapaxes(T[..., :3, :3], -1, -2)
+    out = np.zeros_like(T)
+    out[..., :3, :3] = Rt
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def compose(*frames) -> np.ndarray:
+    """Product ``frames[0] @ frames[1] @ ...`` with broadcasting batch axes."""
+    out = np.asarray(frames[0], dtype=np.float64)
+    for f in frames[1:]:
+        out = out @ np.asarray(f, dtype=np.float64)
+    return out
+
+
+def _batched_rotation(R: np.ndarray) -> tuple[Rotation, tuple[int, ...]]:
+    return Rotation.from_matrix(R.reshape(-1, 3, 3)), R.shape[:-2]
+
+
+def from_rpy(roll, pitch, yaw) -> np.ndarray:
+    """Frames from roll, pitch, yaw [rad], KDL's ``Rotation::RPY``: ``Rz(yaw) Ry(pitch) Rx(roll)``.
+
+    These are rotations about the fixed axes x, then y, then z (URDF's ``rpy``).
+    """
+    rpy = np.stack(np.broadcast_arrays(*(_arr(v, "angle") for v in (roll, pitch, yaw))), axis=-1)
+    R = Rotation.from_euler("xyz", rpy.reshape(-1, 3)).as_matrix()
+    return frame(R.reshape(rpy.shape[:-1] + (3, 3)))
+
+
+def to_rpy(T) -> np.ndarray:
+    """Roll, pitch, yaw ``(..., 3)`` [rad] of frames or rotations (inverse of :func:`from_rpy`)."""
+    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
+    rot, batch = _batched_rotation(R)
+    import warnings
+
+    with warnings.catch_warnings():  # gimbal lock: scipy warns and still returns a valid answer
+        warnings.simplefilter("ignore", UserWarning)
+        return rot.as_euler("xyz").reshape(batch + (3,))
+
+
+def from_quat(quat, position=None) -> np.ndarray:
+    """Frames from unit quaternions ``(..., 4)`` in scalar-last order (x, y, z, w)."""
+    q = _arr(quat, "quaternion")
+    _trailing(q, (4,), "quaternion")
+    R = Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(q.shape[:-1] + (3, 3))
+    return frame(R, position)
+
+
+def to_quat(T) -> np.ndarray:
+    """Unit quaternions ``(..., 4)``, scalar last (x, y, z, w), with w >= 0."""
+    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
+    rot, batch = _batched_rotation(R)
+    return rot.as_quat(canonical=True).reshape(batch + (4,))
+
+
+def from_axis_angle(rotvec, position=None) -> np.ndarray:
+    """Frames from rotation vectors ``(..., 3)`` (unit axis times angle [rad])."""
+    rv = _arr(rotvec, "rotation vector")
+    _trailing(rv, (3,), "rotation vector")
+    R = Rotation.from_rotvec(rv.reshape(-1, 3)).as_matrix().reshape(rv.shape[:-1] + (3, 3))
+    return frame(R, position)
+
+
+def to_axis_angle(T) -> np.ndarray:
+    """Rotation vectors ``(..., 3)`` (axis times angle in [0, pi]) of frames or rotations."""
+    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
+    rot, batch = _batched_rotation(R)
+    return rot.as_rotvec().reshape(batch + (3,))
+
+
+def diff(T1, T2, dt: float = 1.0) -> np.ndarray:
+    """The twist that moves frame ``T1`` onto ``T2`` in time ``dt``, KDL's ``diff(F1, F2, dt)``.
+
+    Both frames are poses in a common frame ``a``; the twist ``(..., 6)`` =
+    (v, w) is expressed in ``a`` with its reference point at the origin of
+    ``T1``: ``v = (p2 - p1) / dt`` and ``w = R1 log(R1^T R2) / dt``.
+    """
+    T1 = np.asarray(T1, dtype=np.float64)
+    T2 = np.asarray(T2, dtype=np.float64)
+    R1, R2 = T1[..., :3, :3], T2[..., :3, :3]
+    rel = np.swapaxes(R1, -1, -2) @ R2
+    w_local = to_axis_angle(rel)
+    w = np.einsum("...ij,...j->...i", R1, w_local)
+    v = T2[..., :3, 3] - T1[..., :3, 3]
+    return np.concatenate(np.broadcast_arrays(v, w), axis=-1) / dt
+
+
+def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
+    """Validate rigid frames ``(..., 4, 4)`` and return them as float64.
+
+    Raises:
+        ShapeError: the trailing shape is not (4, 4).
+        NonFiniteError: NaN or infinity.
+        InvalidFrameError: ``R^T R`` differs from identity by more than ``tol``,
+            ``det R`` is not +1, or the last row is not (0, 0, 0, 1).
+    """
+    T = _arr(T, name)
+    _trailing(T, (4, 4), name)
+    R = T[..., :3, :3]
+    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0)
+    if err > tol:
+        raise InvalidFrameError(f"{name}: rotation is not orthonormal (max |R^T R - I| = {err:.3g})")
+    if np.any(np.linalg.det(R) < 0):
+        raise InvalidFrameError(f"{name}: rotation is a reflection (det R = -1)")
+    if np.abs(T[..., 3, :] - (0.0, 0.0, 0.0, 1.0)).max(initial=0.0) > tol:
+        raise InvalidFrameError(f"{name}: last row must be (0, 0, 0, 1)")
+    return T
