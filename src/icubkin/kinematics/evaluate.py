@@ -19,7 +19,7 @@ from ..kernels.fk import fk_path as _fk_path
 from ..kernels.fk import fk_path_batch as _fk_path_batch
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
-from .inputs import as_batch, non_finite_error, shape_error
+from .inputs import as_batch, as_float, non_finite_error, shape_error
 
 if TYPE_CHECKING:
     from ..model.compiled import CompiledModel
@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 
 def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]."""
-    a = np.asarray(q, dtype=np.float64)
+    a = as_float(q)
     if a.ndim == 1:
         if a.shape[0] != model.nq:
             raise shape_error(a, names)
@@ -63,7 +63,7 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
     path's base frame (KDL's ``ChainJntToJacSolver``). With ``with_pose`` the
     tip frame ``(..., 4, 4)`` comes too, from the same pass.
     """
-    a = np.asarray(q, dtype=np.float64)
+    a = as_float(q)
     n = model.nq
     if a.ndim == 1:
         if a.shape[0] != n:

@@ -28,12 +28,17 @@ def non_finite_error(q: np.ndarray, names: Sequence[str], what: str = "q") -> No
     return NonFiniteError(f"{what} holds NaN or infinity" + (f" (joint {which})" if which else ""))
 
 
-def as_batch(q, names: Sequence[str], what: str = "q") -> tuple[np.ndarray, tuple[int, ...]]:
-    """``q`` (..., n) as a C-contiguous float64 (B, n) array and its batch shape ``...``."""
+def as_float(q, what: str = "q") -> np.ndarray:
+    """``q`` as a float64 array (no copy when it already is one)."""
     try:
-        a = np.asarray(q, dtype=np.float64)
+        return np.asarray(q, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise ShapeError(f"{what} must be an array of numbers: {exc}") from None
+
+
+def as_batch(q, names: Sequence[str], what: str = "q") -> tuple[np.ndarray, tuple[int, ...]]:
+    """``q`` (..., n) as a C-contiguous float64 (B, n) array and its batch shape ``...``."""
+    a = as_float(q, what)
     n = len(names)
     if a.ndim == 0 or a.shape[-1] != n:
         raise shape_error(a, names, what)

@@ -51,7 +51,7 @@ def q_from_mapping(values: Mapping[str, float], names: Sequence[str], default: f
             raise UnknownNameError(name, names, "joint")
         v = float(v)
         if not np.isfinite(v):
-            raise NonFiniteError(f"joint {name!r} = {v}")
+            raise NonFiniteError(f"joint {name!r} = {v}: NaN or infinity")
         q[index[name]] = v
     return q
 
