@@ -128,8 +128,10 @@ HEAD_AXIS_CORRECTIONS = {
     "r_eye_vergence": (0, 1, 0),
 }
 
-# Head limits [deg]: Appendix B gives none; these are the iCub's documented
-# ranges of the 2008 head (iCub wiki's joint table), used only to bound sampling and IK.
+# Head limits [deg]: Appendix B gives none. These are the head's ranges in the iCub
+# simulator's configuration (icub-main, app/simConfig, [head] joints 0-5: neck pitch,
+# roll, yaw, eyes tilt, version, vergence), each eye taking the version and vergence
+# ranges; they bound sampling and IK and are not from the seed.
 HEAD_LIMITS = {
     "neck_pitch": (-40.0, 30.0),
     "neck_roll": (-70.0, 60.0),
