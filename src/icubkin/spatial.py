@@ -242,14 +242,20 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
         InvalidFrameError: ``R^T R`` differs from identity by more than ``tol``,
             ``det R`` is not +1, or the last row is not (0, 0, 0, 1).
     """
-    T = _arr(T, name)
+    from .kernels.checks import frame_defects
+
+    try:
+        T = np.asarray(T, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(f"{name} must be an array of numbers: {exc}") from None
     _trailing(T, (4, 4), name)
-    R = T[..., :3, :3]
-    err = np.abs(np.swapaxes(R, -1, -2) @ R - np.eye(3)).max(initial=0.0)
-    if err > tol:
-        raise InvalidFrameError(f"{name}: rotation is not orthonormal (max |R^T R - I| = {err:.3g})")
-    if np.any(np.linalg.det(R) < 0):
+    finite, orth, det_min, row = frame_defects(np.ascontiguousarray(T.reshape(-1, 4, 4)))
+    if not finite:
+        raise NonFiniteError(f"{name} holds NaN or infinity")
+    if orth > tol:
+        raise InvalidFrameError(f"{name}: rotation is not orthonormal (max |R^T R - I| = {orth:.3g})")
+    if det_min < 0:
         raise InvalidFrameError(f"{name}: rotation is a reflection (det R = -1)")
-    if np.abs(T[..., 3, :] - (0.0, 0.0, 0.0, 1.0)).max(initial=0.0) > tol:
+    if row > tol:
         raise InvalidFrameError(f"{name}: last row must be (0, 0, 0, 1)")
     return T

@@ -152,3 +152,27 @@ class Chain:
         ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
         """
         return evaluate.jacobian_tip(self.compiled, q, self.joint_names, with_pose)
+
+    # --- inverse kinematics -----------------------------------------------------------
+    def ik(self, target, q0=None, *, method="default", task_weights=None, joint_weights=None, **options):
+        """Joint values that put the tip at ``target``.
+
+        Args:
+            target: (..., 4, 4) pose of the tip in the base frame [m]; a batch is solved in parallel.
+            q0: initial q, (nq,) or (..., nq); None = zeros clipped into the limits.
+            method: ``"default"`` (limits respected, restarts; never NaN), or KDL's own
+                ``"nr"``, ``"nr_jl"``, ``"lma"`` reproduced faithfully.
+            task_weights: six weights (x, y, z, rx, ry, rz) of the error in the base frame,
+                or ``"position"``; 0 ignores a coordinate.
+            joint_weights: (nq,) or ``{name: w}``; 0 freezes a joint.
+            options: ``tol_pos`` [m] (1e-5), ``tol_rot`` [rad] (1e-4), ``max_iter``, ``seed``
+                for the default method; the KDL methods' own parameters otherwise.
+
+        Returns:
+            :class:`icubkin.ik.IKResult` with the batch shape of ``target``.
+        """
+        from ..ik.solve import chain_ik
+
+        return chain_ik(self, target, q0, method=method, task_weights=task_weights,
+                        joint_weights=joint_weights, **options)
+

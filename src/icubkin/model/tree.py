@@ -251,3 +251,24 @@ class Tree:
         from the base to ``tip``. With ``with_pose``, returns ``(J, T_tip)``.
         """
         return evaluate.jacobian_tip(self._tip_model(tip), q, self.joint_names, with_pose)
+
+    # --- inverse kinematics -----------------------------------------------------------
+    def ik(self, targets, q0=None, *, method="default", task_weights=None, joint_weights=None, frozen=(), **options):
+        """Joint values that put several tips on their targets at once (seed section 4.2).
+
+        Args:
+            targets: ``{tip segment: (..., 4, 4) pose in the base frame}``; batch axes broadcast.
+            q0: (nq,) or (..., nq) over all tree joints; None = zeros clipped into the limits.
+            task_weights: six weights for every tip, or ``{tip: weights or "position"}``.
+            joint_weights: (nq,) or ``{name: w}``; ``frozen``: joint names that must not move
+                (e.g. the torso). Joints on no tip's path never move.
+            options: ``tol_pos`` [m], ``tol_rot`` [rad], ``max_iter``, ``seed``.
+
+        Returns:
+            :class:`icubkin.ik.IKResult`; ``q`` covers every tree joint, errors are the worst tip's.
+        """
+        from ..ik.solve import tree_ik
+
+        return tree_ik(self, targets, q0, method=method, task_weights=task_weights,
+                       joint_weights=joint_weights, frozen=frozen, **options)
+

@@ -1,0 +1,267 @@
+"""The default inverse position kinematics kernel: box-constrained Levenberg-Marquardt with restarts.
+
+One problem = one or several tips (serial paths into one q vector, stacked as
+in the seed's section 4.2), each with a 4x4 target and six task weights, and
+a joint scale ``s`` (0 freezes a joint). Each iteration minimises
+``sum_t |W_t^(1/2) e_t|^2`` with ``e_t = (p*_t - p_t, log(R*_t R_t^T))`` (the
+twist to the target, in the base frame), by the damped step
+
+    (J^T W J + lambda I) dz = J^T W e,   dq = s * dz,   q <- clip(q + dq, lower, upper)
+
+with ``lambda = mu (E + w_bar)`` (Sugihara's damping, E = half the weighted
+squared error) and ``mu`` adapted by accepting or rejecting steps. Joints at
+a limit whose step points outward are held for that step (an active set), so
+the solver slides along the limits instead of stalling against them, which is
+what KDL's NR_JL clamping does. When an attempt stops making progress, the
+solver restarts from a random configuration within the limits (a seeded
+splitmix64 stream per problem, so results do not depend on batching or threads).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .jacobian import jacobian_path
+
+CONVERGED, MAX_ITERATIONS, STALLED = 0, 1, 2
+
+
+@njit(cache=True, inline="always")
+def _splitmix(state):
+    state = (state + np.uint64(0x9E3779B97F4A7C15)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = state
+    z = ((z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = ((z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)) & np.uint64(0xFFFFFFFFFFFFFFFF)
+    z = z ^ (z >> np.uint64(31))
+    return state, (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True)
+def rotation_error(R, Rt, out):
+    """Rotation vector of ``Rt @ R^T`` (base frame) into ``out[0:3]``; returns its angle [rad]."""
+    e = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            e[i, j] = Rt[i, 0] * R[j, 0] + Rt[i, 1] * R[j, 1] + Rt[i, 2] * R[j, 2]
+    sx, sy, sz = e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]
+    c = 0.5 * (e[0, 0] + e[1, 1] + e[2, 2] - 1.0)
+    c = min(1.0, max(-1.0, c))
+    s = 0.5 * math.sqrt(sx * sx + sy * sy + sz * sz)
+    angle = math.atan2(s, c)
+    if angle < 1e-6:
+        k = 0.5 * (1.0 + angle * angle / 6.0)
+        out[0], out[1], out[2] = k * sx, k * sy, k * sz
+    elif angle < math.pi - 1e-5:
+        k = angle / (2.0 * s)
+        out[0], out[1], out[2] = k * sx, k * sy, k * sz
+    else:
+        # near pi the skew part vanishes: the axis is the dominant column of (R + R^T)/2 - c I
+        best, bi = -1.0, 0
+        for i in range(3):
+            d = e[i, i] - c
+            if d > best:
+                best, bi = d, i
+        ax = np.empty(3)
+        for i in range(3):
+            ax[i] = 0.5 * (e[i, bi] + e[bi, i]) - (c if i == bi else 0.0)
+        n = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
+        sign = 1.0 if ax[0] * sx + ax[1] * sy + ax[2] * sz >= 0.0 else -1.0
+        for i in range(3):
+            out[i] = sign * angle * ax[i] / n
+    return angle
+
+
+@njit(cache=True)
+def _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs):
+    """Stacked weighted residual ``e`` (6k,) and Jacobian ``J`` (6k, n); per-tip errors into ``errs`` (k, 2).
+
+    Returns half the weighted squared error.
+    """
+    k = starts.shape[0] - 1
+    n = q.shape[0]
+    E = 0.0
+    for t in range(k):
+        a, b = starts[t], starts[t + 1]
+        jacobian_path(ints[a:b], geo[a:b], q, T, Jt)
+        r = 6 * t
+        dx = targets[t, 0, 3] - T[0, 3]
+        dy = targets[t, 1, 3] - T[1, 3]
+        dz = targets[t, 2, 3] - T[2, 3]
+        e[r], e[r + 1], e[r + 2] = dx, dy, dz
+        angle = rotation_error(T[:3, :3], targets[t, :3, :3], e[r + 3:r + 6])
+        # errors on the weighted axes only (a zero weight means "do not care")
+        pe = 0.0
+        re = 0.0
+        for i in range(3):
+            if tw[t, i] > 0.0:
+                pe += e[r + i] * e[r + i]
+            if tw[t, 3 + i] > 0.0:
+                re += e[r + 3 + i] * e[r + 3 + i]
+        errs[t, 0] = math.sqrt(pe)
+        errs[t, 1] = math.sqrt(re)
+        for i in range(6):
+            w = math.sqrt(tw[t, i])
+            e[r + i] *= w
+            E += 0.5 * e[r + i] * e[r + i]
+            for j in range(n):
+                J[r + i, j] = w * Jt[i, j]
+        _ = angle
+    return E
+
+
+@njit(cache=True)
+def _converged(errs, tol_p, tol_r):
+    for t in range(errs.shape[0]):
+        if errs[t, 0] > tol_p or errs[t, 1] > tol_r:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _damped_step(J, e, s, held, lam, A, g, L, dz):
+    """Solve (Js^T Js + lam I) dz = Js^T e, Js = J diag(s) without held columns; dz[held] = 0."""
+    m, n = J.shape
+    for i in range(n):
+        for j in range(i + 1):
+            v = 0.0
+            if not held[i] and not held[j]:
+                for r in range(m):
+                    v += J[r, i] * J[r, j]
+                v *= s[i] * s[j]
+            A[i, j] = v
+        gi = 0.0
+        if not held[i]:
+            for r in range(m):
+                gi += J[r, i] * e[r]
+            gi *= s[i]
+        g[i] = gi
+    for i in range(n):
+        A[i, i] += lam
+    # Cholesky A = L L^T (A is SPD: lam > 0)
+    for j in range(n):
+        d = A[j, j]
+        for p in range(j):
+            d -= L[j, p] * L[j, p]
+        d = math.sqrt(max(d, 1e-300))
+        L[j, j] = d
+        for i in range(j + 1, n):
+            v = A[i, j]
+            for p in range(j):
+                v -= L[i, p] * L[j, p]
+            L[i, j] = v / d
+    for i in range(n):
+        v = g[i]
+        for p in range(i):
+            v -= L[i, p] * dz[p]
+        dz[i] = v / L[i, i]
+    for i in range(n - 1, -1, -1):
+        v = dz[i]
+        for p in range(i + 1, n):
+            v -= L[p, i] * dz[p]
+        dz[i] = v / L[i, i]
+    for i in range(n):
+        dz[i] = 0.0 if held[i] else dz[i] * s[i]
+
+
+@njit(cache=True)
+def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
+              max_iter, attempt_iter, seed, q_out, errs_out):
+    """Solve one problem; ``q_out`` (n,) gets the best q, ``errs_out`` (k, 2) its errors.
+
+    Returns (status, iterations). ``max_iter`` bounds the total over restarts;
+    ``attempt_iter`` bounds one attempt before a restart.
+    """
+    k = starts.shape[0] - 1
+    n = q0.shape[0]
+    m = 6 * k
+    T = np.empty((4, 4))
+    Jt = np.empty((6, n))
+    J = np.empty((m, n))
+    e = np.empty(m)
+    J2 = np.empty((m, n))
+    e2 = np.empty(m)
+    errs = np.empty((k, 2))
+    errs2 = np.empty((k, 2))
+    A = np.empty((n, n))
+    L = np.zeros((n, n))
+    g = np.empty(n)
+    dz = np.empty(n)
+    held = np.zeros(n, dtype=np.bool_)
+    q = q0.copy()
+    qn = np.empty(n)
+    state = np.uint64(seed)
+    best_E = np.inf
+    total = 0
+    w_bar = 1e-6
+    while total < max_iter:
+        E = _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs)
+        mu = 1.0
+        attempt_best = E
+        since_progress = 0
+        it = 0
+        while True:
+            if E < best_E:
+                best_E = E
+                q_out[:] = q
+                errs_out[:, :] = errs
+            if _converged(errs, tol_p, tol_r):
+                q_out[:] = q
+                errs_out[:, :] = errs
+                return CONVERGED, total
+            if total >= max_iter or it >= attempt_iter or since_progress >= 12:
+                break
+            total += 1
+            it += 1
+            # gradient direction for the active set: hold joints at a limit that the step pushes out
+            for i in range(n):
+                held[i] = s[i] == 0.0
+            lam = mu * (E + w_bar)
+            _damped_step(J, e, s, held, lam, A, g, L, dz)
+            any_held = False
+            for i in range(n):
+                if (q[i] <= lower[i] and dz[i] < 0.0) or (q[i] >= upper[i] and dz[i] > 0.0):
+                    held[i] = True
+                    any_held = True
+            if any_held:
+                _damped_step(J, e, s, held, lam, A, g, L, dz)
+            for i in range(n):
+                qn[i] = min(upper[i], max(lower[i], q[i] + dz[i]))
+            E2 = _evaluate(ints, geo, starts, targets, tw, qn, T, Jt, J2, e2, errs2)
+            if E2 < E:
+                q[:] = qn
+                J[:, :] = J2
+                e[:] = e2
+                errs[:, :] = errs2
+                E = E2
+                mu = max(mu * 0.3, 1e-5)
+            else:
+                mu = mu * 5.0
+                if mu > 1e10:
+                    break
+            if E < attempt_best * (1.0 - 1e-3):
+                attempt_best = E
+                since_progress = 0
+            else:
+                since_progress += 1
+        # restart from a random configuration within the limits (frozen and unbounded joints keep q0)
+        for i in range(n):
+            if s[i] != 0.0 and math.isfinite(lower[i]) and math.isfinite(upper[i]):
+                state, u = _splitmix(state)
+                q[i] = lower[i] + (upper[i] - lower[i]) * u
+            else:
+                q[i] = q0[i]
+    return (MAX_ITERATIONS if total >= max_iter else STALLED), total
+
+
+@njit(cache=True, parallel=True)
+def solve_batch(ints, geo, starts, targets, tw, s, lower, upper, Q0, tol_p, tol_r,
+                max_iter, attempt_iter, seeds, Q_out, errs_out, status, iters):
+    """:func:`solve_one` over a batch: targets (B, k, 4, 4), Q0 (B, n), seeds (B,)."""
+    for b in prange(targets.shape[0]):
+        st, it = solve_one(ints, geo, starts, targets[b], tw, s, lower, upper, Q0[b], tol_p, tol_r,
+                           max_iter, attempt_iter, seeds[b], Q_out[b], errs_out[b])
+        status[b] = st
+        iters[b] = it
