@@ -88,9 +88,10 @@ def test_batch_shapes(robot, shape):
     J = chain.jacobian(Q)
     assert T.shape == shape + (4, 4) and J.shape == shape + (6, chain.nq)
     flat = Q.reshape(-1, chain.nq)
+    # the batch kernels are compiled separately (vectorised, threaded): equal to a few ulps, not bit for bit
     for i, q in enumerate(flat):
-        np.testing.assert_array_equal(T.reshape(-1, 4, 4)[i], chain.fk(q))
-        np.testing.assert_array_equal(J.reshape(-1, 6, chain.nq)[i], chain.jacobian(q))
+        np.testing.assert_allclose(T.reshape(-1, 4, 4)[i], chain.fk(q), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(J.reshape(-1, 6, chain.nq)[i], chain.jacobian(q), rtol=0, atol=1e-15)
     Qt = robot.sample_q(int(np.prod(shape)), seed=7).reshape(shape + (robot.nq,))
     assert robot.fk_all(Qt).shape == shape + (len(robot.segment_names), 4, 4)
     assert robot.fk(Qt, "head").shape == shape + (4, 4)
@@ -102,7 +103,8 @@ def test_jacobian_with_pose_is_the_fk_pose(robot):
     chain = robot.chain("r_hand")
     q = chain.sample_q(seed=8)
     J, T = chain.jacobian(q, with_pose=True)
-    np.testing.assert_array_equal(T, chain.fk(q))
+    np.testing.assert_allclose(T, chain.fk(q), rtol=0, atol=1e-15)  # separately compiled kernels: ulps
+    np.testing.assert_allclose(J, chain.jacobian(q), rtol=0, atol=0)
 
 
 def test_fk_results_are_rigid(robot):

@@ -217,11 +217,14 @@ def to_axis_angle(T) -> np.ndarray:
 
 
 def diff(T1, T2, dt: float = 1.0) -> np.ndarray:
-    """The twist that moves frame ``T1`` onto ``T2`` in time ``dt``, KDL's ``diff(F1, F2, dt)``.
+    """The twist that moves frame ``T1`` onto ``T2`` in time ``dt``, as KDL's ``diff(F1, F2, dt)``.
 
     Both frames are poses in a common frame ``a``; the twist ``(..., 6)`` =
     (v, w) is expressed in ``a`` with its reference point at the origin of
     ``T1``: ``v = (p2 - p1) / dt`` and ``w = R1 log(R1^T R2) / dt``.
+    The logarithm is exact (scipy); KDL's ``GetRot`` reads angles below about
+    5e-7 rad as zero and may flip the axis at pi. :func:`icubkin.ik.kdl.kdl_diff`
+    reproduces KDL bit for bit, for the KDL-faithful solvers.
     """
     T1 = np.asarray(T1, dtype=np.float64)
     T2 = np.asarray(T2, dtype=np.float64)

@@ -48,7 +48,7 @@ class IKResult:
         """Reshape flat (B, ...) arrays to ``batch``; scalars when ``batch == ()``."""
         q = np.asarray(q, dtype=np.float64).reshape(batch + (np.shape(q)[-1],))
         fields = [np.asarray(success, bool), np.asarray(pos_error, float), np.asarray(rot_error, float),
-                  np.asarray(iterations, np.int64), np.asarray([IKReason(r).value for r in np.ravel(reason)], object)]
+                  np.asarray(iterations, np.int64), np.asarray([IKReason(r).value for r in np.asarray(reason, dtype=object).ravel()], object)]
         fields = [f.reshape(batch) for f in fields]
         if batch == ():
             fields = [f.item() for f in fields]

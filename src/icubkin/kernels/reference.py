@@ -18,7 +18,7 @@ def segment_transform(jt: int, v: float, g: np.ndarray) -> tuple[np.ndarray, np.
     post[:3, 3] = g[15:18]
     pre = np.eye(4)
     motion = np.eye(4)
-    if jt == 1:
+    if jt in (1, 3):  # revolute (3: about z through the origin)
         pre[:3, 3] = origin
         motion[:3, :3] = Rotation.from_rotvec(axis * v).as_matrix()
     elif jt == 2:
@@ -54,7 +54,7 @@ def jacobian_path(ints, geo, q, ncols: int) -> np.ndarray:
         T = T @ M
     J = np.zeros((6, ncols))
     for c, jt, o, z in cols:
-        if jt == 1:
+        if jt in (1, 3):
             J[:3, c] += np.cross(z, T[:3, 3] - o)
             J[3:, c] += z
         else:

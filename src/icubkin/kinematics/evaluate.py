@@ -17,6 +17,7 @@ from ..kernels.fk import fk_all as _fk_all
 from ..kernels.fk import fk_all_batch as _fk_all_batch
 from ..kernels.fk import fk_path as _fk_path
 from ..kernels.fk import fk_path_batch as _fk_path_batch
+from ..kernels.jacobian import jacobian_only as _jac_only
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
 from .inputs import as_batch, as_float, non_finite_error, shape_error
@@ -25,19 +26,22 @@ if TYPE_CHECKING:
     from ..model.compiled import CompiledModel
 
 
+_F64 = np.dtype(np.float64)
+
+
 def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]."""
-    a = as_float(q)
+    a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1:
         if a.shape[0] != model.nq:
             raise shape_error(a, names)
         out = np.empty((4, 4))
-        if not _fk_path(model.ints, model.geo, a, out):
+        if not _fk_path(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
     Q, batch = as_batch(a, names)
     out = np.empty((Q.shape[0], 4, 4))
-    if not _fk_path_batch(model.ints, model.geo, Q, out):
+    if not _fk_path_batch(model.kernel_ints, model.kernel_geo, Q, out):
         raise non_finite_error(Q, names)
     return out.reshape(batch + (4, 4))
 
@@ -45,12 +49,12 @@ def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
 def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m]."""
     Q, batch = as_batch(q, names)
-    m = model.ints.shape[0]
+    m = model.kernel_ints.shape[0]
     out = np.empty((Q.shape[0], m, 4, 4))
     if Q.shape[0] == 1:
-        ok = _fk_all(model.ints, model.geo, Q[0], out[0])
+        ok = _fk_all(model.kernel_ints, model.kernel_geo, Q[0], out[0])
     else:
-        ok = _fk_all_batch(model.ints, model.geo, Q, out)
+        ok = _fk_all_batch(model.kernel_ints, model.kernel_geo, Q, out)
     if not ok:
         raise non_finite_error(Q, names)
     return out.reshape(batch + (m, 4, 4))
@@ -63,20 +67,24 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
     path's base frame (KDL's ``ChainJntToJacSolver``). With ``with_pose`` the
     tip frame ``(..., 4, 4)`` comes too, from the same pass.
     """
-    a = as_float(q)
+    a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     n = model.nq
     if a.ndim == 1:
         if a.shape[0] != n:
             raise shape_error(a, names)
-        T = np.empty((4, 4))
         J = np.empty((6, n))
-        if not _jac_path(model.ints, model.geo, a, T, J):
+        if with_pose:
+            T = np.empty((4, 4))
+            ok = _jac_path(model.kernel_ints, model.kernel_geo, a, T, J)
+        else:
+            ok = _jac_only(model.kernel_ints, model.kernel_geo, a, J)
+        if not ok:
             raise non_finite_error(a, names)
         return (J, T) if with_pose else J
     Q, batch = as_batch(a, names)
     T = np.empty((Q.shape[0], 4, 4))
     J = np.empty((Q.shape[0], 6, n))
-    if not _jac_path_batch(model.ints, model.geo, Q, T, J):
+    if not _jac_path_batch(model.kernel_ints, model.kernel_geo, Q, T, J):
         raise non_finite_error(Q, names)
     J = J.reshape(batch + (6, n))
     return (J, T.reshape(batch + (4, 4))) if with_pose else J

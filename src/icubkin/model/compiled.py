@@ -3,8 +3,9 @@
 This is pinocchio's *Model*: built once per chain or tree (cached on the
 immutable description), in topological order:
 
-- ``ints`` (m, 3) int64: parent index (-1 for the base), joint type
-  (:class:`JointType`), column of ``q`` (-1 for a fixed joint);
+- ``ints`` (m, 3) int64: parent index (-1 for the base), joint type code
+  (:class:`JointType`, or ``REVOLUTE_Z`` = 3 for a revolute joint about z through
+  the origin, the DH case the kernels special-case), column of ``q`` (-1 for a fixed joint);
 - ``geo`` (m, 18) float64: the joint's origin (3) and unit axis (3) in the
   segment's root frame, then the *post* frame (rotation 3x3 row-major,
   translation 3) such that the tip is ``Trans(origin) Motion(axis, q) Post``.
@@ -21,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import spatial
+from ..kernels._step import REVOLUTE_Z
 from .joint import JointType
 from .segment import Segment
 
@@ -32,13 +34,27 @@ class CompiledModel:
     """Flat arrays of a serial path or a tree (see the module docstring).
 
     Attributes:
-        ints: (m, 3) int64. geo: (m, 18) float64.
+        ints: (m, 3) int64, read-only. geo: (m, 18) float64, read-only.
         nq: the length of the ``q`` vector the kernels index into.
+        kernel_ints, kernel_geo: the same arrays as the kernels receive them (writable
+            flags, because numba dispatches read-only arrays measurably slower; never written).
     """
 
-    ints: np.ndarray
-    geo: np.ndarray
+    kernel_ints: np.ndarray
+    kernel_geo: np.ndarray
     nq: int
+
+    @property
+    def ints(self) -> np.ndarray:
+        v = self.kernel_ints.view()
+        v.setflags(write=False)
+        return v
+
+    @property
+    def geo(self) -> np.ndarray:
+        v = self.kernel_geo.view()
+        v.setflags(write=False)
+        return v
 
 
 def _post(seg: Segment) -> np.ndarray:
@@ -58,13 +74,14 @@ def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols:
     geo = np.zeros((m, 18), dtype=np.float64)
     for k, (seg, par, col) in enumerate(zip(segments, parents, qcols)):
         j = seg.joint
-        ints[k] = (par, int(j.type), col if j.is_moving else -1)
+        code = int(j.type)
+        if j.type == JointType.REVOLUTE and j.axis == (0.0, 0.0, 1.0) and j.origin == (0.0, 0.0, 0.0):
+            code = REVOLUTE_Z
+        ints[k] = (par, code, col if j.is_moving else -1)
         if j.type == JointType.REVOLUTE:
             geo[k, 0:3] = j.origin
         geo[k, 3:6] = j.axis
         post = _post(seg)
         geo[k, 6:15] = post[:3, :3].ravel()
         geo[k, 15:18] = post[:3, 3]
-    ints.setflags(write=False)
-    geo.setflags(write=False)
     return CompiledModel(ints, geo, nq)

@@ -6,8 +6,8 @@ which runs under Debian's Python, can load it by path.
 
 Appendix A (the iCub wiki's DH tables of 8 October 2008): each row is
 ``(joint, a [mm], d [mm], alpha [multiple of pi], theta offset [deg], lower [deg], upper [deg])``
-where the seed prints theta as ``offset + [lower ; upper]``. Two rows print
-their interval upside down (``[95 ; -95]``, ``[10 ; -65]``); the limits here are
+where the seed prints theta as ``offset + [lower ; upper]``. Four rows print
+their interval upside down (shoulder pitch ``[95 ; -95]`` and wrist pitch ``[10 ; -65]``, in both arm tables); the limits here are
 sorted. ``T_RO0`` maps the first joint's frame into the root frame of the
 tables (the "seed" frame: x left, y backward, z up; see docs/frames.md).
 
@@ -126,6 +126,10 @@ HEAD_AXIS_CORRECTIONS = {
     # A vergence turns the eye about the vertical axis (as the left eye's row has it);
     # (0, 0, 1) in the Webots frame is the fore-aft axis, a roll of the eye.
     "r_eye_vergence": (0, 1, 0),
+    # With both vergence axes pointing up, equal vergences would turn both eyes to the same
+    # side (a second version). Mirrored, a positive vergence turns each eye toward the nose:
+    # the eyes converge, which is what the joint's name says.
+    "l_eye_vergence": (0, -1, 0),
 }
 
 # Head limits [deg]: Appendix B gives none. These are the head's ranges in the iCub
