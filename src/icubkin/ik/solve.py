@@ -56,10 +56,21 @@ def _attempt(n: int) -> dict:
 
 
 def tree_ik(tree, targets: Mapping, q0=None, *, method="default", task_weights=None, joint_weights=None,
-            frozen=(), tol_pos: float = 1e-5, tol_rot: float = 1e-4, max_iter: int = 3000, seed: int = 0) -> IKResult:
+            frozen=(), tol_pos: float = 1e-5, tol_rot: float = 1e-4, max_iter: int = 3000, seed: int = 0,
+            **options) -> IKResult:
     """Several tips of a tree at once; see :meth:`icubkin.Tree.ik`."""
-    if _method(method) is not IKMethod.DEFAULT:
-        raise ModelError(f"tree IK supports method='default' for now, got {method!r}")
+    m = _method(method)
+    if m is IKMethod.NR_JL:
+        from .kdl_tree import kdl_tree_nr_jl
+
+        w = joint_weights
+        if frozen:
+            w = joint_scale_vector(joint_weights, tree.joint_names, frozen) ** 2
+        return kdl_tree_nr_jl(tree, targets, q0, joint_weights=w, task_weights=task_weights, **options)
+    if m is not IKMethod.DEFAULT:
+        raise ModelError(f"tree IK supports method='default' and 'nr_jl' (KDL's TreeIkSolverPos_NR_JL), got {method!r}")
+    if options:
+        raise ModelError(f"unknown options for the default IK method: {', '.join(options)}")
     if not isinstance(targets, Mapping) or not targets:
         raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
     tips = list(targets)
