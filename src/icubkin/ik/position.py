@@ -25,6 +25,20 @@ _STATUS = {kernel.CONVERGED: IKReason.CONVERGED, kernel.MAX_ITERATIONS: IKReason
            kernel.STALLED: IKReason.STALLED}
 
 
+_ONES6 = np.ones(6)
+_ONES6.setflags(write=False)
+_ONES: dict[int, np.ndarray] = {}
+
+
+def _ones(n: int) -> np.ndarray:
+    a = _ONES.get(n)
+    if a is None:
+        a = np.ones(n)
+        a.setflags(write=False)
+        _ONES[n] = a
+    return a
+
+
 def task_weight_vector(w) -> np.ndarray:
     """Six task weights (x, y, z, rx, ry, rz) >= 0 from None (all 1), a scalar, six values or a name.
 
@@ -32,7 +46,7 @@ def task_weight_vector(w) -> np.ndarray:
     coordinate of the error (expressed in the base frame).
     """
     if w is None or (isinstance(w, str) and w == "pose"):
-        return np.ones(6)
+        return _ONES6
     if isinstance(w, str):
         if w == "position":
             return np.array([1.0, 1, 1, 0, 0, 0])
@@ -53,6 +67,8 @@ def joint_scale_vector(joint_weights, names: Sequence[str], frozen: Sequence[str
     ``joint_weights``: None (all 1), n values, or ``{joint name: weight}``; ``frozen``: joint names.
     """
     n = len(names)
+    if joint_weights is None and not frozen:
+        return _ones(n)
     if joint_weights is None:
         w = np.ones(n)
     elif isinstance(joint_weights, Mapping):
@@ -112,10 +128,29 @@ _REACH: dict[int, tuple[CompiledModel, tuple[np.ndarray, float]]] = {}
 
 def _targets(targets: Sequence, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
     """Stack k targets (each (..., 4, 4), broadcast together) into (B, k, 4, 4)."""
+    if k == 1:  # the common case, kept short: one tip
+        a = spatial.check_frame(targets[0], "target", tol=1e-6)
+        return np.ascontiguousarray(a.reshape((-1, 1, 4, 4))), a.shape[:-2]
     arrs = [spatial.check_frame(t, "target", tol=1e-6) for t in targets]
     batch = np.broadcast_shapes(*(a.shape[:-2] for a in arrs))
     stacked = np.stack([np.broadcast_to(a, batch + (4, 4)) for a in arrs], axis=-3)
     return np.ascontiguousarray(stacked.reshape((-1, k, 4, 4))), batch
+
+
+_STACKED: dict[tuple[int, ...], tuple] = {}
+
+
+def _stacked(models: Sequence[CompiledModel]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The tips' paths concatenated for the kernel (ints, geo, starts); built once per set of models."""
+    key = tuple(id(m) for m in models)
+    hit = _STACKED.get(key)
+    if hit is not None and all(a is b for a, b in zip(hit[0], models)):
+        return hit[1]
+    ints = np.ascontiguousarray(np.concatenate([m.kernel_ints for m in models]))
+    geo = np.ascontiguousarray(np.concatenate([m.kernel_geo for m in models]))
+    starts = np.cumsum([0] + [len(m.kernel_ints) for m in models]).astype(np.int64)
+    _STACKED[key] = (tuple(models), (ints, geo, starts))
+    return ints, geo, starts
 
 
 def solve_default(models: Sequence[CompiledModel], targets: Sequence, names: Sequence[str], lower, upper, q0,
@@ -140,7 +175,7 @@ def solve_default(models: Sequence[CompiledModel], targets: Sequence, names: Seq
     lo = np.ascontiguousarray(lower, dtype=np.float64)
     up = np.ascontiguousarray(upper, dtype=np.float64)
     if q0 is None:
-        Q0 = np.broadcast_to(np.clip(np.zeros(n), lo, up), (B, n))
+        Q0 = np.broadcast_to(np.minimum(np.maximum(0.0, lo), up), (B, n))
     else:
         q0 = as_float(q0, "q0")
         if q0.shape[-1:] != (n,):
@@ -148,22 +183,25 @@ def solve_default(models: Sequence[CompiledModel], targets: Sequence, names: Seq
         if not np.all(np.isfinite(q0)):
             raise non_finite_error(q0, names, "q0")
         Q0 = np.broadcast_to(q0, batch + (n,)).reshape(B, n)
-    Q0 = np.ascontiguousarray(np.where(joint_scale > 0, np.clip(Q0, lo, up), Q0))
-    ints = np.ascontiguousarray(np.concatenate([m.ints for m in models]))
-    geo = np.ascontiguousarray(np.concatenate([m.geo for m in models]))
-    starts = np.cumsum([0] + [len(m.ints) for m in models]).astype(np.int64)
-    tw = np.ascontiguousarray(np.stack(task_weights), dtype=np.float64)
+        clipped = np.minimum(np.maximum(Q0, lo), up)
+        Q0 = clipped if joint_scale.all() else np.where(joint_scale > 0, clipped, Q0)  # frozen joints stay put
+    Q0 = np.ascontiguousarray(Q0)
+    ints, geo, starts = _stacked(models)
+    tw = np.ascontiguousarray(task_weights[0][None] if k == 1 else np.stack(task_weights), dtype=np.float64)
     s = np.ascontiguousarray(joint_scale, dtype=np.float64)
-    seeds = (np.uint64(seed) * np.uint64(0x100000001B3) + np.arange(B, dtype=np.uint64)) if B else np.zeros(0, np.uint64)
     Q = np.empty((B, n))
     errs = np.empty((B, k, 2))
     status = np.empty(B, dtype=np.int64)
     iters = np.empty(B, dtype=np.int64)
     if B == 1:
         st, it = kernel.solve_one(ints, geo, starts, T[0], tw, s, lo, up, Q0[0], tol_pos, tol_rot,
-                                  max_iter, attempt_iter, seeds[0], Q[0], errs[0])
+                                  max_iter, attempt_iter, np.uint64(seed) * np.uint64(0x100000001B3), Q[0], errs[0])
+        if batch == () and st == kernel.CONVERGED:  # the common answer, built without the batch machinery
+            return IKResult(Q[0], True, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it),
+                            IKReason.CONVERGED.value)
         status[0], iters[0] = st, it
     elif B:
+        seeds = np.uint64(seed) * np.uint64(0x100000001B3) + np.arange(B, dtype=np.uint64)
         kernel.solve_batch(ints, geo, starts, T, tw, s, lo, up, Q0, tol_pos, tol_rot, max_iter, attempt_iter,
                            seeds, Q, errs, status, iters)
     success = status == kernel.CONVERGED

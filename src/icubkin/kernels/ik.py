@@ -42,12 +42,17 @@ def _splitmix(state):
 @njit(cache=True)
 def rotation_error(R, Rt, out):
     """Rotation vector of ``Rt @ R^T`` (base frame) into ``out[0:3]``; returns its angle [rad]."""
-    e = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            e[i, j] = Rt[i, 0] * R[j, 0] + Rt[i, 1] * R[j, 1] + Rt[i, 2] * R[j, 2]
-    sx, sy, sz = e[2, 1] - e[1, 2], e[0, 2] - e[2, 0], e[1, 0] - e[0, 1]
-    c = 0.5 * (e[0, 0] + e[1, 1] + e[2, 2] - 1.0)
+    e00 = Rt[0, 0] * R[0, 0] + Rt[0, 1] * R[0, 1] + Rt[0, 2] * R[0, 2]
+    e01 = Rt[0, 0] * R[1, 0] + Rt[0, 1] * R[1, 1] + Rt[0, 2] * R[1, 2]
+    e02 = Rt[0, 0] * R[2, 0] + Rt[0, 1] * R[2, 1] + Rt[0, 2] * R[2, 2]
+    e10 = Rt[1, 0] * R[0, 0] + Rt[1, 1] * R[0, 1] + Rt[1, 2] * R[0, 2]
+    e11 = Rt[1, 0] * R[1, 0] + Rt[1, 1] * R[1, 1] + Rt[1, 2] * R[1, 2]
+    e12 = Rt[1, 0] * R[2, 0] + Rt[1, 1] * R[2, 1] + Rt[1, 2] * R[2, 2]
+    e20 = Rt[2, 0] * R[0, 0] + Rt[2, 1] * R[0, 1] + Rt[2, 2] * R[0, 2]
+    e21 = Rt[2, 0] * R[1, 0] + Rt[2, 1] * R[1, 1] + Rt[2, 2] * R[1, 2]
+    e22 = Rt[2, 0] * R[2, 0] + Rt[2, 1] * R[2, 1] + Rt[2, 2] * R[2, 2]
+    sx, sy, sz = e21 - e12, e02 - e20, e10 - e01
+    c = 0.5 * (e00 + e11 + e22 - 1.0)
     c = min(1.0, max(-1.0, c))
     s = 0.5 * math.sqrt(sx * sx + sy * sy + sz * sz)
     angle = math.atan2(s, c)
@@ -58,19 +63,17 @@ def rotation_error(R, Rt, out):
         k = angle / (2.0 * s)
         out[0], out[1], out[2] = k * sx, k * sy, k * sz
     else:
-        # near pi the skew part vanishes: the axis is the dominant column of (R + R^T)/2 - c I
-        best, bi = -1.0, 0
-        for i in range(3):
-            d = e[i, i] - c
-            if d > best:
-                best, bi = d, i
-        ax = np.empty(3)
-        for i in range(3):
-            ax[i] = 0.5 * (e[i, bi] + e[bi, i]) - (c if i == bi else 0.0)
-        n = math.sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2])
-        sign = 1.0 if ax[0] * sx + ax[1] * sy + ax[2] * sz >= 0.0 else -1.0
-        for i in range(3):
-            out[i] = sign * angle * ax[i] / n
+        # near pi the skew part vanishes: the axis is the dominant column of (E + E^T)/2 - c I
+        d0, d1, d2 = e00 - c, e11 - c, e22 - c
+        if d0 >= d1 and d0 >= d2:
+            ax, ay, az = d0, 0.5 * (e01 + e10), 0.5 * (e02 + e20)
+        elif d1 >= d2:
+            ax, ay, az = 0.5 * (e01 + e10), d1, 0.5 * (e12 + e21)
+        else:
+            ax, ay, az = 0.5 * (e02 + e20), 0.5 * (e12 + e21), d2
+        n = math.sqrt(ax * ax + ay * ay + az * az)
+        sign = 1.0 if ax * sx + ay * sy + az * sz >= 0.0 else -1.0
+        out[0], out[1], out[2] = sign * angle * ax / n, sign * angle * ay / n, sign * angle * az / n
     return angle
 
 
