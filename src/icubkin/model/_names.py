@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -63,3 +64,59 @@ def sample_within(lower: np.ndarray, upper: np.ndarray, n: int | None, seed) -> 
     up = np.where(np.isfinite(upper), upper, np.pi)
     shape = (len(lo),) if n is None else (n, len(lo))
     return lo + (up - lo) * rng.random(shape)
+
+
+class JointSet:
+    """What chains and trees share about their moving joints; needs ``self._joints`` and ``self._segments``.
+
+    ``q`` order is ``joint_names``; limits in radians (metres for prismatic joints).
+    """
+
+    _joints: tuple[Joint, ...]
+    _segments: tuple[Segment, ...]
+
+    @property
+    def segments(self) -> tuple[Segment, ...]:
+        """The segments, base to tip for a chain, in topological order for a tree."""
+        return self._segments
+
+    @cached_property
+    def segment_names(self) -> tuple[str, ...]:
+        return tuple(s.name for s in self._segments)
+
+    @property
+    def joints(self) -> tuple[Joint, ...]:
+        """The moving joints, in ``q`` order."""
+        return self._joints
+
+    @cached_property
+    def joint_names(self) -> tuple[str, ...]:
+        return tuple(j.name for j in self._joints)
+
+    @property
+    def nq(self) -> int:
+        """Number of moving joints (KDL's ``getNrOfJoints``)."""
+        return len(self._joints)
+
+    @cached_property
+    def _limits(self):
+        return limits(self._joints)
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower joint limits (nq,) in ``joint_names`` order, read-only."""
+        return self._limits[0]
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper joint limits (nq,) in ``joint_names`` order, read-only."""
+        return self._limits[1]
+
+    def q_from_dict(self, values, default=0.0) -> np.ndarray:
+        """q (nq,) from ``{joint name: value}``; the others take ``default``."""
+        return q_from_mapping(values, self.joint_names, default)
+
+    def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
+        """Uniform random configurations within the limits, (n, nq) or (nq,); unlimited joints in [-pi, pi]."""
+        return sample_within(self.lower, self.upper, n, seed)
+

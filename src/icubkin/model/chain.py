@@ -16,7 +16,7 @@ from .segment import Segment
 __all__ = ["Chain"]
 
 
-class Chain:
+class Chain(_names.JointSet):
     """An immutable serial chain.
 
     Frames: the chain's *base frame* (named ``base_name``) is the root frame of
@@ -59,48 +59,12 @@ class Chain:
 
     # --- description ------------------------------------------------------------------
     @property
-    def segments(self) -> tuple[Segment, ...]:
-        return self._segments
-
-    @property
     def base_name(self) -> str:
         return self._base_name
 
     @property
     def tip_name(self) -> str:
         return self._segments[-1].name if self._segments else self._base_name
-
-    @property
-    def segment_names(self) -> tuple[str, ...]:
-        return tuple(s.name for s in self._segments)
-
-    @property
-    def joints(self):
-        """The moving joints, base to tip."""
-        return self._joints
-
-    @cached_property
-    def joint_names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self._joints)
-
-    @property
-    def nq(self) -> int:
-        """Number of moving joints (KDL's ``getNrOfJoints``)."""
-        return len(self._joints)
-
-    @cached_property
-    def _limits(self):
-        return _names.limits(self._joints)
-
-    @property
-    def lower(self) -> np.ndarray:
-        """Lower joint limits (nq,) [rad or m], read-only."""
-        return self._limits[0]
-
-    @property
-    def upper(self) -> np.ndarray:
-        """Upper joint limits (nq,) [rad or m], read-only."""
-        return self._limits[1]
 
     def __len__(self) -> int:
         return len(self._segments)
@@ -110,14 +74,6 @@ class Chain:
 
     def __repr__(self) -> str:
         return f"Chain({self._base_name!r} -> {self.tip_name!r}, {len(self)} segments, {self.nq} joints)"
-
-    def q_from_dict(self, values, default=0.0) -> np.ndarray:
-        """q (nq,) from ``{joint name: value}``; the others take ``default``."""
-        return _names.q_from_mapping(values, self.joint_names, default)
-
-    def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
-        """Uniform random configurations within the limits, (n, nq) or (nq,)."""
-        return _names.sample_within(self.lower, self.upper, n, seed)
 
     # --- evaluation -------------------------------------------------------------------
     @cached_property

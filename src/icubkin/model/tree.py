@@ -45,7 +45,7 @@ def _floating_segments(root: str) -> list[Segment]:
     ]
 
 
-class Tree:
+class Tree(_names.JointSet):
     """An immutable kinematic tree.
 
     Frames: poses are expressed in the tree's *base frame* ``base_name``: the
@@ -108,41 +108,6 @@ class Tree:
         """The frame poses are expressed in: the root, or ``world`` for a floating base."""
         return "world" if self._floating else self._root
 
-    @property
-    def segments(self) -> tuple[Segment, ...]:
-        """The segments in topological order (``segment_names`` order)."""
-        return self._segments
-
-    @cached_property
-    def segment_names(self) -> tuple[str, ...]:
-        return tuple(s.name for s in self._segments)
-
-    @property
-    def joints(self):
-        return self._joints
-
-    @cached_property
-    def joint_names(self) -> tuple[str, ...]:
-        return tuple(j.name for j in self._joints)
-
-    @property
-    def nq(self) -> int:
-        return len(self._joints)
-
-    @cached_property
-    def _limits(self):
-        return _names.limits(self._joints)
-
-    @property
-    def lower(self) -> np.ndarray:
-        """Lower joint limits (nq,) in ``joint_names`` order, read-only."""
-        return self._limits[0]
-
-    @property
-    def upper(self) -> np.ndarray:
-        """Upper joint limits (nq,) in ``joint_names`` order, read-only."""
-        return self._limits[1]
-
     def _names_with_base(self) -> tuple[str, ...]:
         return (self.base_name,) + self.segment_names
 
@@ -165,19 +130,11 @@ class Tree:
     def __repr__(self) -> str:
         return f"Tree(base {self.base_name!r}, {len(self._segments)} segments, {self.nq} joints)"
 
-    def q_from_dict(self, values, default=0.0) -> np.ndarray:
-        """q (nq,) from ``{joint name: value}``; the others take ``default``."""
-        return _names.q_from_mapping(values, self.joint_names, default)
-
     def q_to_dict(self, q) -> dict[str, float]:
         q = np.asarray(q, dtype=np.float64)
         if q.shape != (self.nq,):
             raise ModelError(f"q must have shape ({self.nq},), got {q.shape}")
         return dict(zip(self.joint_names, q.tolist()))
-
-    def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
-        """Uniform random configurations within the limits, (n, nq) or (nq,)."""
-        return _names.sample_within(self.lower, self.upper, n, seed)
 
     # --- chains -----------------------------------------------------------------------
     def _path_up(self, name: str) -> list[int]:
