@@ -46,7 +46,7 @@ def chain_ik(chain, target, q0=None, *, method="default", task_weights=None, joi
         return solver(chain, target, q0, **options)
     if options:
         raise ModelError(f"unknown options for the default IK method: {', '.join(options)}")
-    return solve_default([chain.compiled], [target], chain.joint_names, chain.lower, chain.upper, q0,
+    return solve_default([chain.compiled_tip], [target], chain.joint_names, chain.lower, chain.upper, q0,
                          [task_weight_vector(task_weights)], joint_scale_vector(joint_weights, chain.joint_names),
                          tol_pos=tol_pos, tol_rot=tol_rot, max_iter=max_iter, seed=seed, **_attempt(chain.nq))
 

@@ -19,7 +19,11 @@ from .fk import batch_trig, finite, joint_trig
 
 @njit(cache=True, inline="always")
 def jacobian_path_into(ints, geo, q, S, C, T, J):
-    J[:, :] = 0.0
+    moving = 0
+    for k in range(ints.shape[0]):
+        moving += ints[k, 1] != FIXED
+    if moving != J.shape[1]:  # some columns are off the path (a tree's tip): they stay zero
+        J[:, :] = 0.0
     p00, p01, p02, p03 = 1.0, 0.0, 0.0, 0.0
     p10, p11, p12, p13 = 0.0, 1.0, 0.0, 0.0
     p20, p21, p22, p23 = 0.0, 0.0, 1.0, 0.0

@@ -10,7 +10,7 @@ import numpy as np
 from ..errors import ModelError, UnknownNameError
 from ..kinematics import evaluate
 from . import _names
-from .compiled import CompiledModel, compile_segments
+from .compiled import CompiledModel, compile_segments, fold_fixed
 from .segment import Segment
 
 __all__ = ["Chain"]
@@ -86,10 +86,20 @@ class Chain(_names.JointSet):
         parents = list(range(-1, len(self._segments) - 1))
         return compile_segments(self._segments, parents, cols, self.nq)
 
+    @cached_property
+    def compiled_tip(self) -> CompiledModel:
+        """The path to the tip with its fixed segments folded in (see :func:`fold_fixed`)."""
+        segs = fold_fixed(self._segments)
+        cols, k = [], 0
+        for s in segs:
+            cols.append(k if s.joint.is_moving else -1)
+            k += s.joint.is_moving
+        return compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
+
     def fk(self, q, segment: str | None = None) -> np.ndarray:
         """Pose of the tip (or of ``segment``) in the base frame: (..., nq) -> (..., 4, 4) [m]."""
         if segment is None or segment == self.tip_name:
-            return evaluate.fk_tip(self.compiled, q, self.joint_names)
+            return evaluate.fk_tip(self.compiled_tip, q, self.joint_names)
         if segment == self._base_name:
             return np.broadcast_to(np.eye(4), np.shape(q)[:-1] + (4, 4)).copy()
         if segment not in self._index:
@@ -107,7 +117,7 @@ class Chain(_names.JointSet):
         reference point at the tip; expressed in the base frame (KDL's
         ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
         """
-        return evaluate.jacobian_tip(self.compiled, q, self.joint_names, with_pose)
+        return evaluate.jacobian_tip(self.compiled_tip, q, self.joint_names, with_pose)
 
     # --- inverse kinematics -----------------------------------------------------------
     def ik(self, target, q0=None, *, method="default", task_weights=None, joint_weights=None, **options):

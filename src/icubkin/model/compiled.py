@@ -85,3 +85,29 @@ def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols:
         geo[k, 6:15] = post[:3, :3].ravel()
         geo[k, 15:18] = post[:3, 3]
     return CompiledModel(ints, geo, nq)
+
+
+def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
+    """A serial path with its fixed segments folded into their moving neighbours.
+
+    Same tip pose and Jacobian, fewer kernel steps: a fixed frame after a moving
+    segment joins that segment's ``f_tip``; fixed frames before the first moving
+    joint turn the first moving segment (:meth:`Segment.transformed`). The folded
+    segments keep the moving segments' names; use it only where intermediate
+    frames are not returned (tip FK, Jacobians, IK).
+    """
+    out: list[Segment] = []
+    lead = None
+    for seg in segments:
+        if seg.joint.is_moving:
+            out.append(seg if lead is None else seg.transformed(lead))
+            lead = None
+        elif out:
+            last = out[-1]
+            out[-1] = Segment(last.name, last.joint, last.f_tip @ seg.f_tip)
+        else:
+            lead = seg.f_tip if lead is None else lead @ seg.f_tip
+    if lead is not None:  # no moving joint after them: one fixed segment carries the lot
+        out.append(Segment(segments[-1].name, None, lead))
+    return out
+

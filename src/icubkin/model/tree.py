@@ -24,7 +24,7 @@ from ..errors import ModelError, UnknownNameError
 from ..kinematics import evaluate
 from . import _names
 from .chain import Chain
-from .compiled import CompiledModel, compile_segments
+from .compiled import CompiledModel, compile_segments, fold_fixed
 from .joint import Joint
 from .segment import Segment
 
@@ -186,7 +186,7 @@ class Tree(_names.JointSet):
         model = self._tip_models.get(tip)
         if model is None:
             path = list(reversed(self._path_up(tip)))
-            segs = [self._segments[k] for k in path]
+            segs = fold_fixed([self._segments[k] for k in path]) if path else []
             cols = [self._qcol[s.joint.name] if s.joint.is_moving else -1 for s in segs]
             model = compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
             self._tip_models[tip] = model

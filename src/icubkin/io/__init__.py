@@ -1,0 +1,1 @@
+"""File formats: MuJoCo's MJCF (:mod:`icubkin.io.mjcf`)."""

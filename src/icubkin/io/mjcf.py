@@ -1,0 +1,474 @@
+"""MuJoCo MJCF export of any :class:`~icubkin.model.tree.Tree` (the iCub first).
+
+The file is plain XML written with :mod:`xml.etree`; writing it needs neither
+MuJoCo nor a display (loading and simulating it does: ``pip install icubkin[sim]``).
+
+Bodies and frames
+    One body per segment, named after it; the body frame is the segment's tip
+    frame. A body's ``pos``/``quat`` place it in its parent body at q = 0, the
+    joint's offset included (``B0 = segment.pose(0)``), so MuJoCo's joint value
+    is icubkin's ``q`` itself (``ref`` = 0, ``qpos0`` = 0). Since every motion of
+    a joint is a rotation about (or a slide along) one fixed line of the parent
+    frame, ``S(q) B0 = B0 S'(q)`` with ``S'`` the same motion seen from the child:
+    the hinge sits at ``inv(B0) @ origin`` with axis ``R0^T axis`` in the body
+    frame, and the body pose equals icubkin's segment pose for every q.
+    The MuJoCo world frame is the tree's base frame. Fixed base: a static body
+    named after the tree's root (identity pose) carries the pelvis and the
+    segments hung on the root. Floating base: the same body carries a
+    ``<freejoint name="base">``; the tree's five virtual segments ``base_x`` ..
+    ``base_pitch`` have no body (see :func:`body_segments`, and
+    :func:`icubkin.sim.qpos_from_q` for the coordinates).
+
+Geometry, masses, servos (estimates, flagged as such in the file)
+    Capsules join each body's joint point to its frame origin and its frame
+    origin to its children's joint points; a sphere marks every moving joint;
+    a style adds named extras (the iCub's chest, pelvis, head, eyes, feet).
+    Geom masses are volume x density (the iCub's density is scaled so the robot
+    weighs 22 kg, its published weight); MuJoCo computes the inertias from the
+    geoms. Every joint has a position servo (``<position kp kv>``, Webots's
+    servo) tuned from an estimate of the inertia the joint moves at q = 0 so
+    that all servos have the same bandwidth and damping ratio.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .. import spatial
+from ..errors import ModelError
+from ..model.joint import JointType
+from ..model.tree import FLOATING_BASE_JOINTS, Tree
+
+__all__ = ["Geom", "MjcfStyle", "body_segments", "icub_mjcf", "icub_style", "servo_gains", "to_mjcf", "write_mjcf"]
+
+FREE_JOINT = "base"
+
+
+@dataclass(frozen=True)
+class Geom:
+    """An extra geom of a style, placed in the tree's base frame at q = 0.
+
+    Attributes:
+        kind: ``"capsule"``, ``"sphere"`` or ``"box"``.
+        size: radius (capsule, sphere) or half sizes (box) [m].
+        pos: centre [m] (sphere, box); ``fromto``: the two end points of a capsule [m].
+        rotation: (3, 3) orientation of a box in the base frame (columns: its x, y, z axes).
+        material: a material of the file (``body``, ``dark``, ``white``, ``black``).
+    """
+
+    kind: str
+    size: tuple
+    pos: tuple | None = None
+    fromto: tuple | None = None
+    rotation: tuple | None = None
+    material: str = "body"
+
+
+@dataclass(frozen=True)
+class MjcfStyle:
+    """How a tree looks and weighs.
+
+    Attributes:
+        up, forward: the robot's up and facing directions in the base frame (gravity, floor, camera).
+        radius: capsule radius [m], a number or ``f(segment name)``.
+        extras: ``{segment name: [Geom, ...]}`` added to that segment's body.
+        density: [kg/m^3] when ``total_mass`` is None.
+        total_mass: scale the density so the geoms weigh this [kg].
+        min_link: capsules shorter than this are left out [m].
+    """
+
+    up: tuple = (0.0, 0.0, 1.0)
+    forward: tuple = (1.0, 0.0, 0.0)
+    radius: float | Callable[[str], float] = 0.02
+    extras: Mapping[str, Sequence[Geom]] = field(default_factory=dict)
+    density: float = 1000.0
+    total_mass: float | None = None
+    min_link: float = 0.005
+
+
+# --- helpers ----------------------------------------------------------------------------------------
+def _num(x: float) -> str:
+    x = float(x)
+    return "0" if x == 0.0 else repr(x)
+
+
+def _vec(v) -> str:
+    return " ".join(_num(x) for x in np.ravel(v))
+
+
+def _quat_wxyz(R) -> np.ndarray:
+    x, y, z, w = spatial.to_quat(spatial.frame(np.asarray(R)))
+    return np.array([w, x, y, z])
+
+
+def _unit(v) -> np.ndarray:
+    v = np.asarray(v, dtype=np.float64)
+    return v / np.linalg.norm(v)
+
+
+def _apply(T, p) -> np.ndarray:
+    return T[:3, :3] @ np.asarray(p, dtype=np.float64) + T[:3, 3]
+
+
+def body_segments(tree: Tree) -> tuple[str, ...]:
+    """The segments that are MuJoCo bodies: all but a floating base's five virtual ones."""
+    names = tree.segment_names
+    return names[5:] if tree.floating_base else names
+
+
+def _volume(kind: str, size, length: float = 0.0) -> float:
+    if kind == "sphere":
+        return 4.0 / 3.0 * math.pi * size[0] ** 3
+    if kind == "capsule":
+        return math.pi * size[0] ** 2 * length + 4.0 / 3.0 * math.pi * size[0] ** 3
+    if kind == "box":
+        return 8.0 * size[0] * size[1] * size[2]
+    raise ModelError(f"unknown geom kind {kind!r} (capsule, sphere or box)")
+
+
+@dataclass
+class _G:  # a geom in absolute (base frame, q = 0) coordinates
+    kind: str
+    size: tuple
+    centre: np.ndarray
+    material: str
+    fromto: np.ndarray | None = None
+    rotation: np.ndarray | None = None
+    volume: float = 0.0
+    mass: float = 0.0
+
+    @property
+    def extent(self) -> float:
+        if self.kind == "capsule":
+            return 0.5 * float(np.linalg.norm(self.fromto[3:] - self.fromto[:3])) + self.size[0]
+        return float(np.linalg.norm(self.size)) if self.kind == "box" else self.size[0]
+
+
+def _layout(tree: Tree, style: MjcfStyle):
+    """Absolute q = 0 frames, joint points and geoms of every body."""
+    bodies = body_segments(tree)
+    G = tree.fk_all(np.zeros(tree.nq))
+    index = {n: i for i, n in enumerate(tree.segment_names)}
+    frames = {n: G[index[n]] for n in bodies}
+    root = tree.root
+    if not tree.floating_base:
+        frames[root] = np.eye(4)
+    parent = {n: (tree.parent_of(n) if n != root else None) for n in bodies}
+    if tree.floating_base:
+        parent[root] = None
+    joint_point = {}
+    for n in bodies:
+        seg = tree.segment(n)
+        P = frames[parent[n]] if parent[n] is not None else np.eye(4)
+        if tree.floating_base and n == root:
+            joint_point[n] = frames[n][:3, 3]
+        elif seg.joint.type == JointType.REVOLUTE:
+            joint_point[n] = _apply(P, seg.joint.origin)
+        else:
+            joint_point[n] = P[:3, 3].copy()
+    children: dict[str, list[str]] = {n: [] for n in list(frames)}
+    for n in bodies:
+        if parent[n] is not None:
+            children[parent[n]].append(n)
+        elif n != root:
+            children[root].append(n)
+    radius = style.radius if callable(style.radius) else (lambda _n, r=float(style.radius): r)
+    geoms: dict[str, list[_G]] = {n: [] for n in frames}
+
+    def capsule(body, a, b, r):
+        if np.linalg.norm(b - a) >= style.min_link:
+            geoms[body].append(_G("capsule", (r,), 0.5 * (a + b), "body", np.concatenate([a, b])))
+
+    for n in frames:
+        O = frames[n][:3, 3]
+        r = radius(n)
+        seg_moving = n in joint_point and (n != root or tree.floating_base) and tree.segment(n).joint.is_moving
+        if n in joint_point and not (tree.floating_base and n == root):
+            capsule(n, joint_point[n], O, r)
+        for c in children[n]:
+            Jc = joint_point[c]
+            if np.linalg.norm(Jc - joint_point.get(n, O + 1.0)) >= style.min_link:
+                capsule(n, O, Jc, r)
+        if seg_moving and not (tree.floating_base and n == root):
+            geoms[n].append(_G("sphere", (1.2 * r,), joint_point[n], "dark"))
+        for g in style.extras.get(n, ()):
+            if g.kind == "capsule":
+                ft = np.asarray(g.fromto, dtype=np.float64)
+                geoms[n].append(_G("capsule", tuple(g.size), 0.5 * (ft[:3] + ft[3:]), g.material, ft))
+            else:
+                rot = None if g.rotation is None else np.asarray(g.rotation, dtype=np.float64)
+                geoms[n].append(_G(g.kind, tuple(g.size), np.asarray(g.pos, dtype=np.float64), g.material,
+                                   rotation=rot))
+    for gs in geoms.values():
+        for g in gs:
+            length = float(np.linalg.norm(g.fromto[3:] - g.fromto[:3])) if g.kind == "capsule" else 0.0
+            g.volume = _volume(g.kind, g.size, length)
+    total = sum(g.volume for gs in geoms.values() for g in gs)
+    density = style.density if style.total_mass is None or total == 0 else style.total_mass / total
+    for gs in geoms.values():
+        for g in gs:
+            g.mass = density * g.volume
+    return frames, parent, children, joint_point, geoms, density
+
+
+def servo_gains(tree: Tree, style: MjcfStyle | None = None, *, armature: float = 0.01, bandwidth: float = 30.0,
+                damping_ratio: float = 1.0) -> dict[str, tuple[float, float, float]]:
+    """``{joint: (inertia estimate, kp, kv)}`` of the position servos of :func:`to_mjcf`.
+
+    The inertia a joint moves at q = 0 is estimated from the geoms of its subtree
+    (point masses at their centres, plus 0.4 m r^2 for their own size) plus the
+    armature; ``kp = I w^2`` and ``kv = 2 zeta w I`` give every servo the natural
+    frequency ``w = bandwidth`` [rad/s] and the damping ratio ``zeta``.
+    """
+    style = style or MjcfStyle()
+    frames, parent, children, joint_point, geoms, _ = _layout(tree, style)
+    out = {}
+    for n in body_segments(tree):
+        seg = tree.segment(n)
+        if not seg.joint.is_moving or (tree.floating_base and n == tree.root):
+            continue
+        P = frames[parent[n]] if parent[n] is not None else np.eye(4)
+        axis = P[:3, :3] @ np.asarray(seg.joint.axis)
+        stack, inertia = [n], armature
+        while stack:
+            b = stack.pop()
+            stack.extend(children.get(b, ()))
+            for g in geoms[b]:
+                if seg.joint.type == JointType.REVOLUTE:
+                    d = np.cross(g.centre - joint_point[n], axis)
+                    inertia += g.mass * (float(d @ d) + 0.4 * g.extent ** 2)
+                else:
+                    inertia += g.mass
+        w = float(bandwidth)
+        out[seg.joint.name] = (inertia, float(f"{inertia * w * w:.4g}"), float(f"{2 * damping_ratio * w * inertia:.4g}"))
+    return out
+
+
+def _camera(parent_el, name, centre, half_height, depth, up, fwd, azimuth, elevation, fovy=45.0):
+    left = np.cross(up, fwd)
+    az, el = math.radians(azimuth), math.radians(elevation)
+    z_cam = _unit(math.cos(el) * (math.cos(az) * fwd + math.sin(az) * left) + math.sin(el) * up)
+    dist = 1.12 * half_height / math.tan(math.radians(fovy) / 2.0) + depth
+    x_cam = _unit(np.cross(up, z_cam))
+    y_cam = np.cross(z_cam, x_cam)
+    ET.SubElement(parent_el, "camera", name=name, pos=_vec(centre + dist * z_cam), xyaxes=_vec(np.r_[x_cam, y_cam]),
+                  fovy=_num(fovy))
+
+
+def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin", gravity: float = 9.81,
+            contacts: bool | None = None, floor: bool = True, timestep: float = 0.002, armature: float = 0.01,
+            bandwidth: float = 30.0, damping_ratio: float = 1.0, comment: str = "") -> str:
+    """The MJCF text of ``tree`` (loads with ``mujoco.MjModel.from_xml_string``).
+
+    Args:
+        tree: any tree; a floating base becomes a free joint named ``base``.
+        style: geometry and mass (:func:`icub_style` for the iCub); default: thin capsules.
+        gravity: [m/s^2] along ``-style.up`` (0: none). The simulator can switch it at run time.
+        contacts: robot-floor contacts (never robot-robot); default: on for a floating base only.
+        floor: add a floor plane at the robot's lowest point at q = 0.
+        timestep, armature, bandwidth, damping_ratio: the integrator step [s], every joint's
+            armature [kg m^2 or kg] and the servos' natural frequency [rad/s] and damping ratio.
+        comment: a line added to the file's header.
+    """
+    if not isinstance(tree, Tree):
+        raise ModelError(f"to_mjcf takes a Tree, got {type(tree).__name__}")
+    style = style or MjcfStyle()
+    if tree.floating_base and tuple(tree.segment_names[:5]) != FLOATING_BASE_JOINTS[:5]:
+        raise ModelError("a floating-base tree must start with the segments base_x .. base_pitch")
+    contacts = tree.floating_base if contacts is None else bool(contacts)
+    frames, parent, children, joint_point, geoms, density = _layout(tree, style)
+    gains = servo_gains(tree, style, armature=armature, bandwidth=bandwidth, damping_ratio=damping_ratio)
+    up, fwd = _unit(style.up), _unit(style.forward)
+    total = sum(g.mass for gs in geoms.values() for g in gs)
+
+    root_el = ET.Element("mujoco", model=name)
+    root_el.append(ET.Comment(
+        f" generated by icubkin.io.mjcf from a Tree of {len(tree.segment_names)} segments and {tree.nq} joints"
+        f" (base frame {tree.base_name!r} = the MuJoCo world frame; metres, radians). "
+        "Body frames are segment tip frames; joint value = icubkin q (offsets baked into the q = 0 placement). "
+        + (comment + " " if comment else "")))
+    root_el.append(ET.Comment(
+        f" ESTIMATES, not measured: geom masses are volume x density ({density:.0f} kg/m^3, total {total:.2f} kg); "
+        "inertias are computed by MuJoCo from those geoms as uniform solids; armature "
+        f"{armature:g} (reflected motor inertia) on every joint; servo gains kp = I w^2, kv = 2 zeta w I from an "
+        f"inertia estimate at q = 0 (w = {bandwidth:g} rad/s, zeta = {damping_ratio:g}). "))
+    ET.SubElement(root_el, "compiler", angle="radian", autolimits="true", inertiafromgeom="true")
+    ET.SubElement(root_el, "option", timestep=_num(timestep), integrator="implicitfast",
+                  gravity=_vec(-float(gravity) * up))
+    visual = ET.SubElement(root_el, "visual")
+    ET.SubElement(visual, "global", offwidth="1280", offheight="960")
+    ET.SubElement(visual, "quality", shadowsize="4096")
+    ET.SubElement(visual, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5", specular="0.1 0.1 0.1")
+    asset = ET.SubElement(root_el, "asset")
+    ET.SubElement(asset, "texture", name="sky", type="skybox", builtin="gradient", rgb1="0.75 0.82 0.9",
+                  rgb2="0.3 0.35 0.45", width="256", height="256")
+    ET.SubElement(asset, "texture", name="grid", type="2d", builtin="checker", rgb1="0.82 0.82 0.8",
+                  rgb2="0.68 0.7 0.72", width="512", height="512")
+    ET.SubElement(asset, "material", name="grid", texture="grid", texrepeat="8 8", reflectance="0.05")
+    for mat, rgba in (("body", "0.92 0.92 0.9 1"), ("dark", "0.22 0.24 0.28 1"), ("white", "1 1 1 1"),
+                      ("black", "0.05 0.05 0.05 1"), ("accent", "0.85 0.45 0.15 1")):
+        ET.SubElement(asset, "material", name=mat, rgba=rgba, specular="0.3", shininess="0.3")
+    default = ET.SubElement(root_el, "default")
+    ET.SubElement(default, "joint", armature=_num(armature))
+    ET.SubElement(default, "geom", contype="2" if contacts else "0", conaffinity="1" if contacts else "0",
+                  material="body")
+    world = ET.SubElement(root_el, "worldbody")
+
+    # floor, light and cameras from the q = 0 extent of the geoms
+    pts = []
+    for gs in geoms.values():
+        for g in gs:
+            ends = [g.fromto[:3], g.fromto[3:]] if g.kind == "capsule" else [g.centre]
+            r = g.size[0] if g.kind != "box" else 0.0
+            for e in ends:
+                pts += [e + r * s * ax for s in (-1, 1) for ax in np.eye(3)]
+            if g.kind == "box":
+                R = np.eye(3) if g.rotation is None else g.rotation
+                pts += [g.centre + R @ ((2 * np.array(c) - 1) * g.size) for c in np.ndindex(2, 2, 2)]
+    pts = np.array(pts) if pts else np.zeros((1, 3))
+    lo_up, hi_up = float(np.min(pts @ up)), float(np.max(pts @ up))
+    centre = 0.5 * (pts.min(0) + pts.max(0))
+    centre = centre - (centre @ up) * up + 0.5 * (lo_up + hi_up) * up
+    depth = 0.5 * float(np.ptp(pts @ fwd))
+    half_height = max(0.5 * (hi_up - lo_up), 0.5 * float(np.ptp(pts @ np.cross(up, fwd))) * 0.75)
+    ET.SubElement(world, "light", name="sun", directional="true", castshadow="true",
+                  pos=_vec(centre + 3.0 * up), dir=_vec(_unit(-up + 0.3 * fwd + 0.2 * np.cross(up, fwd))),
+                  diffuse="0.6 0.6 0.6", specular="0.2 0.2 0.2")
+    if floor:
+        ET.SubElement(world, "geom", name="floor", type="plane", size="3 3 0.05", material="grid",
+                      pos=_vec((lo_up - 0.001) * up + centre - (centre @ up) * up), zaxis=_vec(up),
+                      contype="1", conaffinity="2" if contacts else "1")
+    _camera(world, "front", centre, half_height, depth, up, fwd, azimuth=25.0, elevation=12.0)
+    _camera(world, "side", centre, half_height, depth, up, fwd, azimuth=90.0, elevation=5.0)
+    _camera(world, "close", centre + 0.15 * up, 0.5 * half_height, depth, up, fwd, azimuth=35.0, elevation=20.0)
+
+    def add_geoms(el, body):
+        inv = spatial.inverse(frames[body])
+        for g in geoms[body]:
+            attrs = {"type": g.kind, "size": _vec(g.size), "mass": f"{g.mass:.6g}"}
+            if g.material != "body":
+                attrs["material"] = g.material
+            if g.kind == "capsule":
+                attrs["fromto"] = _vec(np.r_[_apply(inv, g.fromto[:3]), _apply(inv, g.fromto[3:])])
+            else:
+                attrs["pos"] = _vec(_apply(inv, g.centre))
+                if g.rotation is not None:
+                    attrs["quat"] = _vec(_quat_wxyz(inv[:3, :3] @ g.rotation))
+            ET.SubElement(el, "geom", **attrs)
+
+    actuators = []
+
+    def add_body(parent_el, n):
+        seg = None if (n == tree.root and not tree.floating_base) else tree.segment(n)
+        P = frames[parent[n]] if parent.get(n) is not None else np.eye(4)
+        B0 = spatial.inverse(P) @ frames[n]
+        el = ET.SubElement(parent_el, "body", name=n, pos=_vec(B0[:3, 3]), quat=_vec(_quat_wxyz(B0[:3, :3])))
+        if tree.floating_base and n == tree.root:
+            ET.SubElement(el, "freejoint", name=FREE_JOINT)
+        elif seg is not None and seg.joint.is_moving:
+            j = seg.joint
+            axis = B0[:3, :3].T @ np.asarray(j.axis)  # the parent-frame axis seen from the body
+            attrs = {"name": j.name, "axis": _vec(axis)}
+            if j.type == JointType.REVOLUTE:
+                attrs["type"] = "hinge"
+                attrs["pos"] = _vec(_apply(spatial.inverse(B0), j.origin))
+            else:
+                attrs["type"] = "slide"
+            limited = math.isfinite(j.lower) and math.isfinite(j.upper)
+            if limited:
+                attrs["range"] = _vec([j.lower, j.upper])
+            ET.SubElement(el, "joint", **attrs)
+            _, kp, kv = gains[j.name]
+            act = {"name": j.name, "joint": j.name, "kp": _num(kp), "kv": _num(kv)}
+            if limited:
+                act["ctrlrange"] = _vec([j.lower, j.upper])
+            actuators.append(act)
+        add_geoms(el, n)
+        for c in children.get(n, ()):
+            add_body(el, c)
+
+    add_body(world, tree.root)
+    if actuators:
+        act_el = ET.SubElement(root_el, "actuator")
+        act_el.append(ET.Comment(" position servos, one per joint (Webots's Servo nodes); targets in ctrl = q "))
+        for a in actuators:
+            ET.SubElement(act_el, "position", **a)
+    ET.indent(root_el, space="  ")
+    return ET.tostring(root_el, encoding="unicode") + "\n"
+
+
+def write_mjcf(xml: str, path) -> Path:
+    """Write MJCF text to ``path`` (parent folders created); returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(xml, encoding="utf-8")
+    return path
+
+
+# --- the iCub -----------------------------------------------------------------------------------------
+def _icub_radius(name: str) -> float:
+    for key, r in (("torso", 0.04), ("hip", 0.034), ("knee", 0.032), ("ankle", 0.028), ("shoulder", 0.026),
+                   ("elbow", 0.024), ("wrist_prosup", 0.022), ("wrist", 0.02), ("hand", 0.02), ("neck", 0.018),
+                   ("eye", 0.006), ("head", 0.018), ("root", 0.04), ("foot", 0.02)):
+        if key in name:
+            return r
+    return 0.02
+
+
+def icub_style(tree: Tree, frame: str = "root") -> MjcfStyle:
+    """The iCub's look: chest, pelvis, head and eye spheres, foot boxes; 22 kg in all.
+
+    ``frame`` names the tree's base frame convention (``root``, ``seed``, ``webots``), which
+    sets up (gravity) and forward (the face). The extras are placed from the tree's own q = 0
+    frames, so any iCub-named tree works (e.g. :mod:`icubkin.robots.icub.webots`).
+    """
+    from ..robots.icub import FRAME_ROTATIONS, IcubFrame
+
+    R = FRAME_ROTATIONS[IcubFrame(frame)]
+    up, fwd = R @ np.array([0.0, 0.0, 1.0]), R @ np.array([0.0, -1.0, 0.0])  # seed frame: z up, y backward
+    left = np.cross(up, fwd)
+    G = tree.fk_all(np.zeros(tree.nq))
+    p = {n: G[i, :3, 3] for i, n in enumerate(tree.segment_names)}
+    basis = tuple(map(tuple, np.column_stack([fwd, left, up])))
+    extras: dict[str, list[Geom]] = {}
+    names = set(tree.segment_names)
+    if {"r_hip_pitch", "l_hip_pitch"} <= names:
+        a, b = p["r_hip_pitch"], p["l_hip_pitch"]
+        extras[tree.root] = [Geom("capsule", (0.045,), fromto=tuple(np.r_[a, b]))]
+    if {"torso_yaw", "r_shoulder_pitch", "l_shoulder_pitch"} <= names:
+        base = p["torso_yaw"]
+        top = 0.5 * (p["r_shoulder_pitch"] + p["l_shoulder_pitch"])
+        h = float((top - base) @ up)
+        c = base + (0.55 * h) * up - 0.01 * fwd
+        half_w = 0.5 * float(abs((p["r_shoulder_pitch"] - p["l_shoulder_pitch"]) @ left)) - 0.03
+        extras["torso_yaw"] = [Geom("box", (0.05, half_w, 0.5 * h), pos=tuple(c), rotation=basis)]
+    if {"head", "r_eye", "l_eye"} <= names:
+        eyes = 0.5 * (p["r_eye"] + p["l_eye"])
+        extras["head"] = [Geom("sphere", (0.066,), pos=tuple(eyes - 0.05 * fwd + 0.012 * up))]
+        for e in ("r_eye", "l_eye"):
+            extras[e] = [Geom("sphere", (0.019,), pos=tuple(p[e]), material="white"),
+                         Geom("sphere", (0.008,), pos=tuple(p[e] + 0.014 * fwd), material="black")]
+    for side in ("r", "l"):
+        foot, ankle = f"{side}_foot", f"{side}_ankle_pitch"
+        if {foot, ankle} <= names:
+            c = p[foot] + 0.012 * up + 0.03 * fwd  # the foot frame is at the sole, under the ankle
+            extras[foot] = [Geom("box", (0.07, 0.032, 0.012), pos=tuple(c), rotation=basis, material="dark")]
+        hand = f"{side}_hand"
+        if hand in names:
+            extras[hand] = [Geom("sphere", (0.024,), pos=tuple(p[hand]), material="accent")]
+    return MjcfStyle(up=tuple(up), forward=tuple(fwd), radius=_icub_radius, extras=extras, total_mass=22.0)
+
+
+def icub_mjcf(frame: str = "root", floating_base: bool = False, tree: Tree | None = None, **options) -> str:
+    """The iCub (``icubkin.icub(frame, floating_base)``, or ``tree`` in that frame) as MJCF text."""
+    from ..robots.icub import icub
+
+    tree = icub(frame=frame, floating_base=floating_base) if tree is None else tree
+    options.setdefault("name", "icub")
+    return to_mjcf(tree, icub_style(tree, frame), **options)
