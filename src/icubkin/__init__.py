@@ -17,6 +17,7 @@ from .errors import (
     ShapeError,
     UnknownNameError,
 )
+from .io.urdf import CoupledTree, Coupling, UrdfError, load_urdf, read_urdf, save_urdf
 from .model import Chain, DHConvention, DHRow, Joint, JointType, Segment, Tree
 from .robots.icub import icub
 
@@ -26,4 +27,5 @@ __all__ = [
     "icub", "Chain", "Tree", "Segment", "Joint", "JointType", "DHRow", "DHConvention", "spatial",
     "IcubkinError", "ShapeError", "NonFiniteError", "InvalidFrameError", "UnknownNameError",
     "DuplicateNameError", "JointLimitError", "ModelError", "__version__",
+    "load_urdf", "read_urdf", "save_urdf", "Coupling", "CoupledTree", "UrdfError",
 ]

@@ -71,6 +71,31 @@ class Tree(_names.JointSet):
         self._joints = _names.moving_joints(self._segments)
 
     # --- building ---------------------------------------------------------------------
+    @classmethod
+    def from_segments(cls, pairs: Iterable[tuple[Segment, str]], root: str = "root",
+                      floating_base: bool = False) -> Tree:
+        """A tree in one step from ``(segment, parent name)`` pairs, parents before children.
+
+        Equivalent to ``add_segment`` pair by pair, without copying the tree each time.
+        """
+        tree = cls(root, floating_base)
+        segs = list(tree._segments)
+        parents = list(tree._parents)
+        index = dict(tree._index)
+        for seg, parent in pairs:
+            if not isinstance(seg, Segment):
+                raise ModelError(f"from_segments takes (Segment, parent) pairs, got {type(seg).__name__}")
+            if not floating_base and parent == root:
+                p = -1
+            elif parent in index:
+                p = index[parent]
+            else:
+                raise UnknownNameError(parent, [tree.base_name] + list(index), "parent segment")
+            index.setdefault(seg.name, len(segs))
+            segs.append(seg)
+            parents.append(p)
+        return cls(root, floating_base, _segments=tuple(segs), _parents=tuple(parents))
+
     def _parent_index(self, parent: str) -> int:
         if not self._floating and parent == self._root:
             return -1

@@ -157,10 +157,15 @@ def _build(frame: IcubFrame, floating_base: bool) -> Tree:
     return tree
 
 
-def icub(frame: str = "root", floating_base: bool = False) -> Tree:
-    """The whole iCub of the seed's 2008 tables.
+def icub(frame: str = "root", floating_base: bool = False, version: str = "2008") -> Tree:
+    """The whole iCub: the seed's 2008 tables by default, or today's iCub from iKin's tables.
 
     Args:
+        version: ``"2008"`` (the seed's Appendix A and B), or an iKin hardware version
+            (``"v1"``, ``"v2"``, ``"v2.5"``; see :mod:`icubkin.robots.icub.ikin`). iKin's eye
+            pans are independent joints ``l_eye_pan``, ``r_eye_pan`` in this Tree;
+            :func:`icubkin.robots.icub.ikin.build_ikin` gives the coupled version with
+            ``eyes_version`` and ``eyes_vergence``.
         frame: ``"root"`` (today's iCub root frame: x backward, y right, z up),
             ``"seed"`` (Appendix A as printed: x left, y backward, z up) or
             ``"webots"`` (the seed's Webots frame: x right, y up, z backward).
@@ -168,8 +173,12 @@ def icub(frame: str = "root", floating_base: bool = False) -> Tree:
             root (its six coordinates lead ``q``; see :class:`~icubkin.model.tree.Tree`).
 
     Returns:
-        A :class:`Tree` with 37 joints (43 with a floating base); metres, radians.
+        A :class:`Tree`; the 2008 iCub has 37 joints (43 with a floating base); metres, radians.
     """
+    if version != "2008":
+        from .ikin import build_ikin
+
+        return build_ikin(version, frame=frame, floating_base=floating_base).tree
     try:
         f = IcubFrame(frame)
     except ValueError:
