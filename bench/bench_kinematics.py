@@ -709,7 +709,10 @@ def _cache_summary(stats: dict) -> str:
 def _text_table(cells: list[list[str]]) -> list[str]:
     widths = [max(len(r[i]) for r in cells) for i in range(len(cells[0]))]
     right = {2, 3, 4, 5, 6, 7}
-    fmt = lambda r: "  ".join(c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths)))
+
+    def fmt(r: list[str]) -> str:
+        return "  ".join(c.rjust(w) if i in right else c.ljust(w) for i, (c, w) in enumerate(zip(r, widths)))
+
     out = [fmt(cells[0]), "  ".join("-" * w for w in widths)]
     prev = None
     for r in cells[1:]:

@@ -48,8 +48,14 @@ def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
 
 def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m]."""
-    Q, batch = as_batch(q, names)
     m = model.kernel_ints.shape[0]
+    a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
+    if a.ndim == 1 and a.shape[0] == model.nq:
+        out = np.empty((m, 4, 4))
+        if not _fk_all(model.kernel_ints, model.kernel_geo, a, out):
+            raise non_finite_error(a, names)
+        return out
+    Q, batch = as_batch(a, names)
     out = np.empty((Q.shape[0], m, 4, 4))
     if Q.shape[0] == 1:
         ok = _fk_all(model.kernel_ints, model.kernel_geo, Q[0], out[0])
@@ -82,7 +88,7 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
             raise non_finite_error(a, names)
         return (J, T) if with_pose else J
     Q, batch = as_batch(a, names)
-    T = np.empty((Q.shape[0], 4, 4))
+    T = np.empty((Q.shape[0], 4, 4) if with_pose else (Q.shape[0], 0, 4))  # (B, 0, 4): the kernel skips the pose
     J = np.empty((Q.shape[0], 6, n))
     if not _jac_path_batch(model.kernel_ints, model.kernel_geo, Q, T, J):
         raise non_finite_error(Q, names)

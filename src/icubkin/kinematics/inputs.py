@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -43,4 +44,4 @@ def as_batch(q, names: Sequence[str], what: str = "q") -> tuple[np.ndarray, tupl
     if a.ndim == 0 or a.shape[-1] != n:
         raise shape_error(a, names, what)
     batch = a.shape[:-1]
-    return np.ascontiguousarray(a.reshape(int(np.prod(batch)), n)), batch
+    return np.ascontiguousarray(a.reshape(math.prod(batch), n)), batch
