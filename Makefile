@@ -21,7 +21,7 @@ oracle:
 	  echo "note: python3-pykdl is not installed; the KDL oracle tests will be skipped"; }
 
 demo: install
-	$(VENV)/bin/icubkin demo
+	$(VENV)/bin/icubkin reproduce --out report
 
 test: install oracle
 	$(PY) -m pytest -q

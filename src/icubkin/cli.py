@@ -17,10 +17,13 @@ from .errors import IcubkinError
 
 EXAMPLES = """examples:
   icubkin demo
+  icubkin reproduce --out report
   icubkin fk r_hand r_elbow=1.85 --frame webots
   icubkin fk r_hand r_elbow=106deg --base torso_yaw --json
   icubkin jacobian l_foot l_knee=-0.5
   icubkin info
+  icubkin export-urdf --version v2.5 -o icub.urdf
+  icubkin info icub.urdf
 """
 
 
@@ -65,6 +68,14 @@ def _cmd_demo(args) -> int:
           + "\n".join("    " + line for line in str(J).splitlines()))
     s = np.linalg.svd(J[:, 3:], compute_uv=False)
     print(f"  singular values of the arm's 7 columns: {np.round(s, 4).tolist()}")
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from .report.reproduce import reproduce
+
+    page = reproduce(args.out, quick=args.quick, progress=True)
+    print(page)
     return 0
 
 
@@ -124,6 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     d = sub.add_parser("demo", help="the seed's Figures 6.1 and 6.2 reproduced, and an FK/Jacobian example")
     d.set_defaults(func=_cmd_demo)
+    r = sub.add_parser("reproduce", help="rerun the seed's chapter 6 and write DIR/index.html and DIR/report.md")
+    r.add_argument("--out", default="report", help="output directory (default: report)")
+    r.add_argument("--quick", action="store_true", help="small runs (seconds), for tests and a first look")
+    r.set_defaults(func=_cmd_reproduce)
     for name, func, text in (("fk", _cmd_fk, "pose of a chain's tip"), ("jacobian", _cmd_jacobian, "geometric Jacobian")):
         c = sub.add_parser(name, help=text, epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
         c.add_argument("tip", help="tip segment, e.g. r_hand, l_foot, head, r_eye")
@@ -137,6 +152,9 @@ def build_parser() -> argparse.ArgumentParser:
     i.add_argument("--frame", default="root", choices=["root", "seed", "webots"])
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=_cmd_info)
+    from .cli_model import register as register_model
+
+    register_model(sub)
     return p
 
 

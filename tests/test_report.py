@@ -1,0 +1,276 @@
+"""The reproduction of the seed's chapter 6: each experiment at small settings, the report, the CLI.
+
+Every test runs something small and checks its outcome; nothing depends on the working directory.
+"""
+
+import base64
+import io
+import re
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from icubkin import cli  # noqa: E402
+from icubkin.report import experiments as E  # noqa: E402
+from icubkin.report import render  # noqa: E402
+from icubkin.report import reproduce as R  # noqa: E402
+from icubkin.report.progress import Progress  # noqa: E402
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+# --- the choices ------------------------------------------------------------------------------
+def test_goal_is_reachable_within_the_limits_in_front_of_the_right_hand():
+    a = E.arm()
+    q = a.q_from_dict(E.REACH_POSE)
+    assert np.all((q >= a.lower) & (q <= a.upper))
+    p = E.reach_goal()[:3, 3]
+    assert p[0] < -0.15 and p[1] > 0.05          # in front (-x) and to the right (+y) in the root frame
+
+
+def test_seed_circle_lies_on_the_circle_with_the_goal_orientation():
+    c = E.seed_circle(n=12, radius=0.05)
+    d = np.linalg.norm(c.points - c.center, axis=1)
+    np.testing.assert_allclose(d, 0.05, atol=1e-12)
+    np.testing.assert_allclose((c.points - c.center) @ c.normal, 0.0, atol=1e-12)
+    np.testing.assert_allclose(c.poses[:, :3, :3], np.broadcast_to(E.reach_goal()[:3, :3], (12, 3, 3)))
+
+
+# --- 6.1 / 6.2 --------------------------------------------------------------------------------
+def test_fk_matches_the_seed_printed_frames():
+    fk = E.fk_experiment()
+    assert len(fk.comparisons) == 4
+    assert max(c.max_abs_diff for c in fk.comparisons) < 1e-5
+    assert fk.chain_vs_tree < 1e-12
+
+
+# --- 6.3 reaching -------------------------------------------------------------------------------
+def test_lambda_zero_at_the_singular_start_stays_finite_but_convulses():
+    g = E.reach_grid(lambdas=(0.0,), elbows=(0.0,), solvers=("wdls",), tolerances=(0.1,), max_steps=40,
+                     with_default=False)
+    r = g.run("wdls", 0.1, 0.0, 0.0)
+    assert r.finite and np.all(np.isfinite(r.q_final))           # the seed got NaN; KDL 1.5 + our guard do not
+    assert r.sigma_min > E.KDL_EPS and r.damped_steps == 0       # so wdls never switched its damping on
+    assert r.qdot_peak > E.VIOLENT_QDOT and not r.converged      # the "convulsion"
+    assert E.claim_holds(g, r) is True
+
+
+def test_wdls_lambda_is_inert_where_the_seed_formula_is_not():
+    g = E.reach_grid(lambdas=(0.1, 0.3), elbows=(0.3,), solvers=("wdls", "dls"), tolerances=(0.1,), max_steps=200,
+                     with_default=False)
+    assert not g.lambda_has_effect("wdls", 0.1)
+    assert g.lambda_has_effect("dls", 0.1)
+    assert g.run("dls", 0.1, 0.3, 0.3).pos_error > g.run("dls", 0.1, 0.1, 0.3).pos_error
+    assert g.run("wdls", 0.1, 0.1, 0.3).converged
+    # the strict tolerance shows what really converges: far tighter than e = 0.1
+    s = E.reach_grid(lambdas=(0.1,), elbows=(0.3,), solvers=("dls",), tolerances=(1e-3,), max_steps=400,
+                     with_default=False).run("dls", 1e-3, 0.1, 0.3)
+    assert s.converged and s.pos_error < 0.005 < g.run("dls", 0.1, 0.1, 0.3).pos_error
+
+
+def test_default_ik_reaches_the_goal_from_the_singular_start():
+    runs = E.default_reach_grid(elbows=(0.0, 0.3))
+    assert len(runs) == 4
+    for r in runs:
+        assert r.success and r.within_limits and r.pos_error < 1e-4 and r.reason == "converged"
+    frozen = [r for r in runs if r.torso == "frozen"]
+    assert all(np.all(r.q[:3] == 0) for r in frozen)              # the torso did not move
+
+
+# --- 6.3.1 / 6.3.2 -------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def small_circle():
+    return E.seed_circle(n=6)
+
+
+def test_controller_circle_budgets_and_limits(small_circle):
+    specs = [dict(label="b16", figure="", solver="wdls", lam=0.1, limits=True, budget=16, tolerance=1e-3),
+             dict(label="b200", figure="", solver="wdls", lam=0.1, limits=True, budget=200, tolerance=1e-3),
+             dict(label="nolim", figure="", solver="wdls", lam=0.1, limits=False, budget=200, tolerance=1e-3)]
+    cc = E.circle_controller(small_circle, specs)
+    b16, b200, nolim = (cc.by_label(k) for k in ("b16", "b200", "nolim"))
+    assert b200.distances.mean() < b16.distances.mean()
+    assert b200.converged.all() and b200.max_mm < 2.0
+    assert b200.outside == () and len(nolim.outside) > 0          # clamped vs. free to leave the limits
+    assert set(b200.touched_lower + b200.touched_upper) <= set(E.arm().joint_names[3:])
+    assert len(b200.reached) == small_circle.n and b200.steps == int(b200.steps_per_point.sum())
+
+
+def test_default_reaches_the_circle_within_limits_where_nr_jl_clamping_does_not(small_circle):
+    ci = E.circle_ik(small_circle)
+    jl = ci.by_label("NR_JL, limits (Fig. 6.13 a)")
+    nl = ci.by_label("NR_JL, no limits (Fig. 6.13 b)")
+    df = ci.by_label("default, limits, torso frozen")
+    assert jl.within_limits.all() and jl.fraction_ok < 1.0 and jl.max_mm > 10.0
+    assert nl.max_mm < 1e-3 and not nl.within_limits.all()        # Fig. 6.13 (b): on the points, out of limits
+    assert df.ok.all() and df.within_limits.all() and df.max_mm < 1e-2
+    assert np.all(df.q[:, :3] == 0.0)                              # torso frozen
+
+
+def test_out_of_reach_default_says_so():
+    o = E.out_of_reach(beyond=1.0, max_steps=60)
+    d = {r.label: r for r in o.runs}
+    for label in ("default, torso frozen", "default, torso free"):
+        assert d[label].success is False and d[label].reason == "target out of reach"
+    assert d["default, torso free"].distance >= o.bound_free > 0
+    assert d["default, torso frozen"].distance >= o.bound_frozen > o.bound_free
+    ctrl = [r for r in o.runs if r.path is not None]
+    assert all(np.all(np.isfinite(r.q)) and r.distance < o.start_distance for r in ctrl)   # it approaches
+
+
+# --- future work ------------------------------------------------------------------------------------
+def test_orientation_study(small_circle):
+    o = E.orientation_study(small_circle)
+    get = {(r.orientation, r.method): r for r in o.runs}
+    assert get[("goal", "default, torso free")].fraction_ok == 1.0
+    assert get[("position only", "NR_JL (seed's)")].fraction_ok == 1.0
+    assert get[("hanging hand", "default, torso free")].fraction_ok < 1.0
+
+
+def test_freeing_the_torso_helps():
+    t = E.torso_study((0.08,), n=8)
+    assert t.get(0.08, "default", "free").fraction_ok == 1.0
+    assert t.get(0.08, "default", "frozen").fraction_ok < 1.0
+    assert t.get(0.08, "nr_jl", "free").fraction_ok > t.get(0.08, "nr_jl", "frozen").fraction_ok
+
+
+def test_tree_ik_beats_chain_ik_on_both_hands():
+    t = E.tree_study(pairs=12, seed=1)
+    assert t.success["tree"] >= 0.9
+    assert t.success["tree"] > t.success["chains, torso frozen at 0"]
+    assert t.torso_mismatch > 1e-3 and t.example_targets.shape == (2, 4, 4)
+
+
+# --- the report ------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def quick_results():
+    return R.run_all(E.Settings.quick_settings())
+
+
+@pytest.fixture(scope="module")
+def report_dir(quick_results, tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    page = render.write_report(quick_results, out)
+    assert page == (out / "index.html").resolve()
+    return out
+
+
+class _Refs(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.refs, self.tags, self.ids = [], [], set()
+
+    def handle_starttag(self, tag, attrs):
+        self.tags.append(tag)
+        for k, v in attrs:
+            if k in ("src", "href", "srcset", "data", "poster", "action"):
+                self.refs.append((tag, k, v or ""))
+            if k == "id":
+                self.ids.add(v)
+
+
+def test_report_has_every_section_and_figure(report_dir):
+    page = (report_dir / "index.html").read_text(encoding="utf-8")
+    p = _Refs()
+    p.feed(page)
+    for anchor in render.SECTIONS:
+        assert anchor in p.ids, anchor
+    for name in render.FIGURES:
+        assert f"fig-{name}" in p.ids, name
+        png = (report_dir / "figures" / f"{name}.png").read_bytes()
+        assert png.startswith(PNG_MAGIC) and len(png) > 10_000
+    imgs = [v for tag, k, v in p.refs if tag == "img"]
+    assert len(imgs) == len(render.FIGURES)
+    for v in imgs:
+        assert v.startswith("data:image/png;base64,")
+        assert base64.b64decode(v.split(",", 1)[1]).startswith(PNG_MAGIC)
+    md = (report_dir / "report.md").read_text(encoding="utf-8")
+    for name in render.FIGURES:
+        assert f"(figures/{name}.png)" in md
+    assert md.count("\n## ") == page.count("<h2")
+
+
+def test_report_is_self_contained(report_dir):
+    page = (report_dir / "index.html").read_text(encoding="utf-8")
+    p = _Refs()
+    p.feed(page)
+    assert p.refs
+    for tag, k, v in p.refs:
+        assert v.startswith("data:") or v.startswith("#"), (tag, k, v[:80])
+    assert "script" not in p.tags and "link" not in p.tags and "iframe" not in p.tags
+    assert not re.search(r"url\(\s*['\"]?(?!data:)", page)
+    assert "@import" not in page
+
+
+def test_report_numbers_come_from_the_run(quick_results, report_dir):
+    md = (report_dir / "report.md").read_text(encoding="utf-8")
+    res = quick_results
+    g = res.grid
+    r = g.run("dls", E.SEED_TOLERANCE, 0.2, 0.3)
+    assert f"{r.steps} steps, {render.mm(r.pos_error)}" in md
+    assert "| tree | " in md and render.pct(res.tree.success["tree"]) in md
+    assert f"{res.tree.pairs} random reachable pairs" in md
+    jl = res.circle_ik.by_label("NR_JL, limits (Fig. 6.13 a)")
+    assert f"{int(jl.ok.sum())}/{len(jl.ok)}" in md
+    assert "Mode: **quick" in md
+    assert f"step budget {res.settings.max_steps} per goal" in md
+
+
+def test_mm_formatting():
+    assert render.mm(0.0954) == "95.4 mm"
+    assert render.mm(0.1234) == "123 mm"
+    assert render.mm(2.1e-7) == "2e-04 mm"
+    assert render.mm(float("nan")) == "NaN"
+
+
+# --- the CLI and the progress bar -------------------------------------------------------------------
+def test_cli_reproduce_prints_the_page(monkeypatch, quick_results, tmp_path, capsys):
+    seen = {}
+
+    def fake_run_all(settings=None, progress=None):
+        seen["quick"] = settings.quick
+        return quick_results
+
+    monkeypatch.setattr(R, "run_all", fake_run_all)
+    code = cli.main(["reproduce", "--out", str(tmp_path / "rep"), "--quick"])
+    out = capsys.readouterr()
+    assert code == 0 and seen["quick"] is True
+    page = out.out.strip().splitlines()[-1]
+    assert page.endswith("index.html") and (tmp_path / "rep" / "index.html").exists()
+    assert "figures and the page" in out.err                      # progress on stderr
+
+
+def test_cli_reproduce_bad_out_exits_2(tmp_path, capsys):
+    f = tmp_path / "a_file"
+    f.write_text("x")
+    code = cli.main(["reproduce", "--out", str(f), "--quick"])
+    err = capsys.readouterr().err
+    assert code == 2 and "not a directory" in err and err.count("\n") == 1
+
+
+def test_progress_bar_modes():
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    s = io.StringIO()
+    bar = Progress(stream=s)
+    bar.start("stage", 3)
+    for _ in range(3):
+        bar.advance()
+    assert bar.done() >= 0 and "stage ..." in s.getvalue() and "done in" in s.getvalue()
+    t = Tty()
+    bar = Progress(stream=t)
+    bar.start("tty stage", 2)
+    bar.advance()
+    bar.advance()
+    bar.done()
+    assert "\r[" in t.getvalue() and "2/2" in t.getvalue()
+    q = io.StringIO()
+    bar = Progress(stream=q, enabled=False)
+    bar.start("x", 1)
+    bar.done()
+    assert q.getvalue() == ""
