@@ -24,6 +24,8 @@ EXAMPLES = """examples:
   icubkin info
   icubkin export-urdf --version v2.5 -o icub.urdf
   icubkin info icub.urdf
+  icubkin export-mjcf --frame root -o icub.xml
+  icubkin sim circle --out sim_circle
 """
 
 
@@ -155,6 +157,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .cli_model import register as register_model
 
     register_model(sub)
+    from .cli_sim import register as register_sim
+
+    register_sim(sub)
     return p
 
 

@@ -1,1 +1,1 @@
-"""File formats: MuJoCo's MJCF (:mod:`icubkin.io.mjcf`)."""
+"""File formats: URDF (:mod:`icubkin.io.urdf`) and MuJoCo's MJCF (:mod:`icubkin.io.mjcf`)."""

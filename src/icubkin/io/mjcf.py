@@ -158,26 +158,15 @@ def _layout(tree: Tree, style: MjcfStyle):
     frames = {n: G[index[n]] for n in bodies}
     root = tree.root
     if not tree.floating_base:
-        frames[root] = np.eye(4)
-    parent = {n: (tree.parent_of(n) if n != root else None) for n in bodies}
-    if tree.floating_base:
-        parent[root] = None
-    joint_point = {}
+        frames[root] = np.eye(4)  # the static root body
+    parent = {n: None if n == root else tree.parent_of(n) for n in bodies}
+    joint_point = {}  # where each body's joint is (the parent's origin for fixed and slide joints)
     for n in bodies:
-        seg = tree.segment(n)
-        P = frames[parent[n]] if parent[n] is not None else np.eye(4)
-        if tree.floating_base and n == root:
-            joint_point[n] = frames[n][:3, 3]
-        elif seg.joint.type == JointType.REVOLUTE:
-            joint_point[n] = _apply(P, seg.joint.origin)
-        else:
-            joint_point[n] = P[:3, 3].copy()
-    children: dict[str, list[str]] = {n: [] for n in list(frames)}
-    for n in bodies:
-        if parent[n] is not None:
-            children[parent[n]].append(n)
-        elif n != root:
-            children[root].append(n)
+        if n == root:  # a floating root: the free joint has no point
+            continue
+        j, P = tree.segment(n).joint, frames[parent[n]]
+        joint_point[n] = _apply(P, j.origin) if j.type == JointType.REVOLUTE else P[:3, 3].copy()
+    children = {b: [n for n in bodies if parent[n] == b] for b in frames}
     radius = style.radius if callable(style.radius) else (lambda _n, r=float(style.radius): r)
     geoms: dict[str, list[_G]] = {n: [] for n in frames}
 
@@ -188,15 +177,14 @@ def _layout(tree: Tree, style: MjcfStyle):
     for n in frames:
         O = frames[n][:3, 3]
         r = radius(n)
-        seg_moving = n in joint_point and (n != root or tree.floating_base) and tree.segment(n).joint.is_moving
-        if n in joint_point and not (tree.floating_base and n == root):
+        if n in joint_point:  # the link from the body's joint to its frame, and a sphere on a moving joint
             capsule(n, joint_point[n], O, r)
-        for c in children[n]:
+            if tree.segment(n).joint.is_moving:
+                geoms[n].append(_G("sphere", (1.2 * r,), joint_point[n], "dark"))
+        for c in children[n]:  # links to the children's joints
             Jc = joint_point[c]
-            if np.linalg.norm(Jc - joint_point.get(n, O + 1.0)) >= style.min_link:
+            if n not in joint_point or np.linalg.norm(Jc - joint_point[n]) >= style.min_link:
                 capsule(n, O, Jc, r)
-        if seg_moving and not (tree.floating_base and n == root):
-            geoms[n].append(_G("sphere", (1.2 * r,), joint_point[n], "dark"))
         for g in style.extras.get(n, ()):
             if g.kind == "capsule":
                 ft = np.asarray(g.fromto, dtype=np.float64)
@@ -231,14 +219,14 @@ def servo_gains(tree: Tree, style: MjcfStyle | None = None, *, armature: float =
     out = {}
     for n in body_segments(tree):
         seg = tree.segment(n)
-        if not seg.joint.is_moving or (tree.floating_base and n == tree.root):
+        if n not in joint_point or not seg.joint.is_moving:
             continue
-        P = frames[parent[n]] if parent[n] is not None else np.eye(4)
+        P = frames[parent[n]]
         axis = P[:3, :3] @ np.asarray(seg.joint.axis)
         stack, inertia = [n], armature
         while stack:
             b = stack.pop()
-            stack.extend(children.get(b, ()))
+            stack.extend(children[b])
             for g in geoms[b]:
                 if seg.joint.type == JointType.REVOLUTE:
                     d = np.cross(g.centre - joint_point[n], axis)
@@ -282,7 +270,7 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
     if tree.floating_base and tuple(tree.segment_names[:5]) != FLOATING_BASE_JOINTS[:5]:
         raise ModelError("a floating-base tree must start with the segments base_x .. base_pitch")
     contacts = tree.floating_base if contacts is None else bool(contacts)
-    frames, parent, children, joint_point, geoms, density = _layout(tree, style)
+    frames, parent, children, _, geoms, density = _layout(tree, style)
     gains = servo_gains(tree, style, armature=armature, bandwidth=bandwidth, damping_ratio=damping_ratio)
     up, fwd = _unit(style.up), _unit(style.forward)
     total = sum(g.mass for gs in geoms.values() for g in gs)
@@ -303,7 +291,7 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
                   gravity=_vec(-float(gravity) * up))
     visual = ET.SubElement(root_el, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="960")
-    ET.SubElement(visual, "quality", shadowsize="4096")
+    ET.SubElement(visual, "quality", shadowsize="2048")
     ET.SubElement(visual, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5", specular="0.1 0.1 0.1")
     asset = ET.SubElement(root_el, "asset")
     ET.SubElement(asset, "texture", name="sky", type="skybox", builtin="gradient", rgb1="0.75 0.82 0.9",
@@ -337,16 +325,16 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
     centre = centre - (centre @ up) * up + 0.5 * (lo_up + hi_up) * up
     depth = 0.5 * float(np.ptp(pts @ fwd))
     half_height = max(0.5 * (hi_up - lo_up), 0.5 * float(np.ptp(pts @ np.cross(up, fwd))) * 0.75)
-    ET.SubElement(world, "light", name="sun", directional="true", castshadow="true",
-                  pos=_vec(centre + 3.0 * up), dir=_vec(_unit(-up + 0.3 * fwd + 0.2 * np.cross(up, fwd))),
-                  diffuse="0.6 0.6 0.6", specular="0.2 0.2 0.2")
+    key = _unit(up + 0.3 * fwd + 0.2 * np.cross(up, fwd))  # a spotlight: llvmpipe draws directional shadows badly
+    ET.SubElement(world, "light", name="key", castshadow="true", cutoff="60", exponent="1",
+                  pos=_vec(centre + 3.0 * key), dir=_vec(-key), diffuse="0.6 0.6 0.6", specular="0.2 0.2 0.2")
     if floor:
         ET.SubElement(world, "geom", name="floor", type="plane", size="3 3 0.05", material="grid",
                       pos=_vec((lo_up - 0.001) * up + centre - (centre @ up) * up), zaxis=_vec(up),
                       contype="1", conaffinity="2" if contacts else "1")
     _camera(world, "front", centre, half_height, depth, up, fwd, azimuth=25.0, elevation=12.0)
     _camera(world, "side", centre, half_height, depth, up, fwd, azimuth=90.0, elevation=5.0)
-    _camera(world, "close", centre + 0.15 * up, 0.5 * half_height, depth, up, fwd, azimuth=35.0, elevation=20.0)
+    _camera(world, "close", centre + 0.45 * half_height * up, 0.62 * half_height, depth, up, fwd, azimuth=18.0, elevation=12.0)
 
     def add_geoms(el, body):
         inv = spatial.inverse(frames[body])
@@ -366,7 +354,7 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
 
     def add_body(parent_el, n):
         seg = None if (n == tree.root and not tree.floating_base) else tree.segment(n)
-        P = frames[parent[n]] if parent.get(n) is not None else np.eye(4)
+        P = np.eye(4) if parent.get(n) is None else frames[parent[n]]
         B0 = spatial.inverse(P) @ frames[n]
         el = ET.SubElement(parent_el, "body", name=n, pos=_vec(B0[:3, 3]), quat=_vec(_quat_wxyz(B0[:3, :3])))
         if tree.floating_base and n == tree.root:
@@ -390,14 +378,16 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
                 act["ctrlrange"] = _vec([j.lower, j.upper])
             actuators.append(act)
         add_geoms(el, n)
-        for c in children.get(n, ()):
+        for c in children[n]:
             add_body(el, c)
 
     add_body(world, tree.root)
     if actuators:
         act_el = ET.SubElement(root_el, "actuator")
-        act_el.append(ET.Comment(" position servos, one per joint (Webots's Servo nodes); targets in ctrl = q "))
-        for a in actuators:
+        act_el.append(ET.Comment(" position servos, one per joint (Webots's Servo nodes), in the tree's joint order; "
+                                 "ctrl = the target q "))
+        order = {n: i for i, n in enumerate(tree.joint_names)}
+        for a in sorted(actuators, key=lambda a: order[a["joint"]]):  # ctrl in the tree's joint order
             ET.SubElement(act_el, "position", **a)
     ET.indent(root_el, space="  ")
     return ET.tostring(root_el, encoding="unicode") + "\n"
@@ -441,12 +431,12 @@ def icub_style(tree: Tree, frame: str = "root") -> MjcfStyle:
     if {"r_hip_pitch", "l_hip_pitch"} <= names:
         a, b = p["r_hip_pitch"], p["l_hip_pitch"]
         extras[tree.root] = [Geom("capsule", (0.045,), fromto=tuple(np.r_[a, b]))]
-    if {"torso_yaw", "r_shoulder_pitch", "l_shoulder_pitch"} <= names:
+    if {"torso_yaw", "r_shoulder_roll", "l_shoulder_roll"} <= names:  # both trees have a frame at each shoulder
         base = p["torso_yaw"]
-        top = 0.5 * (p["r_shoulder_pitch"] + p["l_shoulder_pitch"])
+        top = 0.5 * (p["r_shoulder_roll"] + p["l_shoulder_roll"])
         h = float((top - base) @ up)
         c = base + (0.55 * h) * up - 0.01 * fwd
-        half_w = 0.5 * float(abs((p["r_shoulder_pitch"] - p["l_shoulder_pitch"]) @ left)) - 0.03
+        half_w = max(0.02, 0.5 * float(abs((p["r_shoulder_roll"] - p["l_shoulder_roll"]) @ left)) - 0.03)
         extras["torso_yaw"] = [Geom("box", (0.05, half_w, 0.5 * h), pos=tuple(c), rotation=basis)]
     if {"head", "r_eye", "l_eye"} <= names:
         eyes = 0.5 * (p["r_eye"] + p["l_eye"])

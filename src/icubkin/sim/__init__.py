@@ -1,0 +1,32 @@
+"""Simulation of the iCub in MuJoCo (optional: ``pip install icubkin[sim]``).
+
+Importing this package imports neither MuJoCo nor matplotlib; the names below
+load their module on first use. MuJoCo is imported after an offscreen OpenGL
+backend is chosen (``egl``, then ``osmesa``; see :func:`gl_backend`).
+"""
+
+from importlib import import_module
+
+_EXPORTS = {
+    "Simulation": "simulation", "SimLog": "simulation", "qpos_from_q": "simulation", "q_from_qpos": "simulation",
+    "gl_backend": "_backend", "import_mujoco": "_backend", "RenderingUnavailable": "_backend",
+    "SimUnavailable": "_backend", "DEBIAN_GL_PACKAGES": "_backend",
+    "save_png": "render", "save_gif": "render", "render_pose": "render", "render_log": "render",
+    "CircleRun": "circle", "StepResponse": "circle", "default_circle": "circle", "circle_trajectory": "circle",
+    "simulate_circle": "circle", "step_response": "circle", "plot_circle": "circle", "plot_step": "circle",
+    "reference_q": "circle",
+}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        value = getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

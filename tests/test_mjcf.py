@@ -1,0 +1,159 @@
+"""MJCF export: the file, MuJoCo loading it, and body poses equal to icubkin's segment poses."""
+
+import importlib.util
+import math
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+import icubkin
+from icubkin import Joint, Segment, Tree, spatial
+from icubkin.io import mjcf
+from icubkin.robots.icub.webots import webots_tree
+
+FRAMES = ["root", "seed", "webots"]
+
+
+def test_importing_icubkin_and_the_exporter_does_not_import_mujoco():
+    code = ("import sys, icubkin, icubkin.io.mjcf, icubkin.sim, icubkin.sim.circle, icubkin.cli_sim;"
+            "icubkin.io.mjcf.icub_mjcf(); assert 'mujoco' not in sys.modules, 'mujoco imported'")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_the_file_has_a_body_per_segment_and_a_servo_per_joint(floating):
+    tree = icubkin.icub(floating_base=floating)
+    xml = mjcf.icub_mjcf(floating_base=floating)
+    root = ET.fromstring(xml)
+    parent_of = {c.get("name"): p.get("name") for p in root.iter() for c in p if c.tag == "body"}
+    assert sorted(parent_of) == sorted({"root", *mjcf.body_segments(tree)})
+    assert len(mjcf.body_segments(tree)) == len(tree.segment_names) - (5 if floating else 0)
+    for name in mjcf.body_segments(tree):
+        if name != "root":
+            assert parent_of[name] == tree.parent_of(name), name  # the tree's structure, body for segment
+    joints = {j.get("name"): j for j in root.iter("joint") if j.get("name")}
+    servoed = tree.joint_names[6:] if floating else tree.joint_names
+    assert sorted(joints) == sorted(servoed)  # MuJoCo numbers joints body by body; the servos follow the tree
+    assert [a.get("joint") for a in root.iter("position")] == list(servoed)
+    assert (root.find(".//freejoint") is not None) == floating
+    for name, lo, up in zip(tree.joint_names, tree.lower, tree.upper):
+        if name in joints:
+            np.testing.assert_allclose([float(x) for x in joints[name].get("range").split()], [lo, up], rtol=0,
+                                       atol=0)
+    assert "ESTIMATES" in xml and "inertias are computed by MuJoCo" in xml
+    assert root.find("compiler").get("angle") == "radian"
+
+
+@pytest.fixture(scope="module")
+def mujoco():
+    """MuJoCo, imported by icubkin after the GL backend is chosen (never by pytest.importorskip)."""
+    if importlib.util.find_spec("mujoco") is None:
+        pytest.skip("MuJoCo is not installed (pip install icubkin[sim])")
+    from icubkin.sim import import_mujoco
+
+    return import_mujoco()
+
+
+def _qpos(tree, model, q):
+    from icubkin.sim import qpos_from_q
+
+    return qpos_from_q(tree, q, model)
+
+
+def _sample(tree, n, seed):
+    Q = tree.sample_q(n, seed=seed)
+    if tree.floating_base:
+        rng = np.random.default_rng(seed + 1)
+        Q[:, :3] = rng.uniform(-2.0, 2.0, (n, 3))
+        Q[:, 4] = rng.uniform(-1.5, 1.5, n)  # pitch away from the +-pi/2 singularity of the coordinates
+    return Q
+
+
+def _worst_pose_error(mujoco, tree, xml, n=1000, seed=7):
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    bodies = mjcf.body_segments(tree)
+    bid = [m.body(b).id for b in bodies]
+    idx = [tree.segment_names.index(b) for b in bodies]
+    Q = _sample(tree, n, seed)
+    T = tree.fk_all(Q)[:, idx]
+    worst = 0.0
+    for i in range(n):
+        d.qpos[:] = _qpos(tree, m, Q[i])
+        mujoco.mj_kinematics(m, d)
+        worst = max(worst, float(np.abs(d.xpos[bid] - T[i, :, :3, 3]).max()),
+                    float(np.abs(d.xmat[bid].reshape(-1, 3, 3) - T[i, :, :3, :3]).max()))
+    return worst
+
+
+@pytest.mark.parametrize("floating", [False, True], ids=["fixed", "floating"])
+@pytest.mark.parametrize("frame", FRAMES)
+def test_every_body_pose_equals_the_segment_pose(mujoco, frame, floating):
+    """1000 random configurations, every segment, positions [m] and rotation entries, <= 1e-9."""
+    tree = icubkin.icub(frame=frame, floating_base=floating)
+    assert _worst_pose_error(mujoco, tree, mjcf.icub_mjcf(frame, floating)) <= 1e-9
+
+
+@pytest.mark.parametrize("variant", ["printed", "corrected"])
+def test_the_webots_model_exports_too(mujoco, variant):
+    tree = webots_tree(variant, "webots")
+    xml = mjcf.to_mjcf(tree, mjcf.icub_style(tree, "webots"))
+    assert _worst_pose_error(mujoco, tree, xml, n=200) <= 1e-9
+
+
+def test_any_tree_offsets_prismatic_unlimited_and_off_origin_axes(mujoco):
+    """Offsets baked into the q = 0 placement, a slide joint, an axis through a point off the frame origin."""
+    tilt = spatial.frame(spatial.rot_axis([1, 1, 0], 0.4)[:3, :3], [0.1, -0.2, 0.3])
+    segs = [
+        Segment("a", Joint.revolute("ja", [0.3, -0.5, 0.8], [0.05, 0.02, -0.1], lower=-2, upper=2, offset=0.7), tilt),
+        Segment("b", Joint.prismatic("jb", [0, 0.6, 0.8], lower=-0.1, upper=0.2, offset=0.05),
+                spatial.translation(0.0, 0.0, 0.25)),
+        Segment("c", Joint.revolute("jc", [1, 0, 0], [0.0, 0.1, 0.0], offset=-1.1), spatial.rot_z(0.3)),
+        Segment("tip", None, spatial.translation(0.1, 0.0, 0.0)),
+    ]
+    for floating in (False, True):
+        tree = Tree("base", floating_base=floating).add_chain(segs, "base")
+        tree = tree.add_segment(Segment("side", Joint.rot_y("jd", lower=-1, upper=1), spatial.translation(0, 0.2, 0)),
+                                "a")
+        xml = mjcf.to_mjcf(tree)
+        m = mujoco.MjModel.from_xml_string(xml)
+        assert m.jnt_limited[m.joint("jc").id] == 0 and m.jnt_type[m.joint("jb").id] == mujoco.mjtJoint.mjJNT_SLIDE
+        assert _worst_pose_error(mujoco, tree, xml, n=300) <= 1e-9
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_gravity_points_down_in_every_frame_and_the_servos_are_sane(mujoco, frame):
+    m = mujoco.MjModel.from_xml_string(mjcf.icub_mjcf(frame))
+    from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame
+
+    up = FRAME_ROTATIONS[IcubFrame(frame)] @ np.array([0.0, 0.0, 1.0])
+    np.testing.assert_allclose(m.opt.gravity, -9.81 * up)
+    assert m.nu == 37 and np.all(m.actuator_gainprm[:, 0] > 0) and np.all(m.actuator_biasprm[:, 2] < 0)
+    np.testing.assert_allclose(m.actuator_biasprm[:, 1], -m.actuator_gainprm[:, 0])
+    assert math.isclose(float(m.body_subtreemass[0]), 22.0, rel_tol=1e-6)  # the iCub's published 22 kg
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert {m.camera(i).name for i in range(m.ncam)} == {"front", "side", "close"}
+
+
+def test_cli_export(mujoco, tmp_path, capsys):
+    from icubkin import cli_sim
+
+    out = tmp_path / "sub" / "icub.xml"
+    assert cli_sim.main(["export-mjcf", "--frame", "webots", "--floating-base", "-o", str(out)]) == 0
+    m = mujoco.MjModel.from_xml_string(out.read_text())
+    assert m.njnt == 38 and "floating base" in capsys.readouterr().out
+    assert cli_sim.main(["export-mjcf", "--webots", "printed", "-o", str(tmp_path / "w.xml")]) == 0
+    assert mujoco.MjModel.from_xml_string((tmp_path / "w.xml").read_text()).nu == 37
+    capsys.readouterr()
+    assert cli_sim.main(["export-mjcf", "--webots", "printed", "--floating-base", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("icubkin: error:") and err.count("\n") == 1
+    (tmp_path / "file").write_text("")
+    assert cli_sim.main(["export-mjcf", "-o", str(tmp_path / "file" / "x.xml")]) == 2  # a file where a folder goes
+    assert "cannot write" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        cli_sim.main(["export-mjcf", "--frame", "moon", "-o", str(out)])
+    assert exc.value.code == 2
