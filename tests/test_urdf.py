@@ -501,14 +501,9 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys):
 
 def test_cli_register_extends_the_builtin_info(tmp_path, capsys):
     """Wired into icubkin.cli's parser, `info` keeps its old behaviour and takes a FILE."""
-    import argparse
-
     from icubkin import cli
-    from icubkin.cli_model import register
 
     parser = cli.build_parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    register(sub)
     args = parser.parse_args(["info"])
     assert args.func(args) == 0 and "seed's 2008 tables" in capsys.readouterr().out
     out = tmp_path / "m.urdf"
