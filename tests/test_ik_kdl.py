@@ -22,10 +22,6 @@ configurations that differ.
 
 from __future__ import annotations
 
-import importlib.util
-import os
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,31 +31,9 @@ from icubkin.errors import InvalidFrameError, ModelError, NonFiniteError, ShapeE
 from icubkin.ik import kdl as K
 from icubkin.ik.result import IKReason, IKResult
 
-HERE = Path(__file__).resolve().parent
-ORACLE_NAME = "icubkin_tests_kdl_ik_oracle"
 Q_TOL = 1e-8
 
 
-def _oracle_module():
-    if ORACLE_NAME not in sys.modules:  # one module object, so one oracle run, for both test files
-        spec = importlib.util.spec_from_file_location(ORACLE_NAME, HERE / "oracle" / "kdl_ik_oracle.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[ORACLE_NAME] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[ORACLE_NAME]
-
-
-@pytest.fixture(scope="session")
-def kdl(tmp_path_factory):
-    """(chains, cases by name, KDL's answers): the oracle, run once per session."""
-    oracle = _oracle_module()
-    problem = oracle.pykdl_problem()
-    if problem is not None:
-        msg = f"KDL oracle unavailable ({problem}); install Debian's python3-pykdl"
-        if os.environ.get("CI"):
-            pytest.fail(f"{msg}: CI is set, so the KDL oracle tests must run", pytrace=False)
-        pytest.skip(msg)
-    return oracle.session(lambda: tmp_path_factory.mktemp("kdl_ik"))
 
 
 def _velocity(spec: dict) -> dict:

@@ -9,10 +9,6 @@ The other tests need no oracle.
 
 from __future__ import annotations
 
-import importlib.util
-import os
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,31 +17,9 @@ import icubkin
 from icubkin.errors import ModelError, NonFiniteError, ShapeError
 from icubkin.ik.velocity import ik_velocity, solve_velocity, weight_matrix
 
-HERE = Path(__file__).resolve().parent
-ORACLE_NAME = "icubkin_tests_kdl_ik_oracle"
 TOL = 1e-9  # on |ours - KDL| / max(1, max |qdot_KDL|) per case
 
 
-def _oracle_module():
-    if ORACLE_NAME not in sys.modules:  # one module object, so one oracle run, for both test files
-        spec = importlib.util.spec_from_file_location(ORACLE_NAME, HERE / "oracle" / "kdl_ik_oracle.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[ORACLE_NAME] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[ORACLE_NAME]
-
-
-@pytest.fixture(scope="session")
-def kdl(tmp_path_factory):
-    """(chains, cases by name, KDL's answers): the oracle, run once per session."""
-    oracle = _oracle_module()
-    problem = oracle.pykdl_problem()
-    if problem is not None:
-        msg = f"KDL oracle unavailable ({problem}); install Debian's python3-pykdl"
-        if os.environ.get("CI"):
-            pytest.fail(f"{msg}: CI is set, so the KDL oracle tests must run", pytrace=False)
-        pytest.skip(msg)
-    return oracle.session(lambda: tmp_path_factory.mktemp("kdl_ik"))
 
 
 def _scaled_diff(ours, theirs) -> np.ndarray:
@@ -162,7 +136,7 @@ def test_wdls_seed_singular_start_q0_torso_frozen(kdl):
     assert np.abs(ours - undamped).max() == 0.0
 
 
-def test_wdls_where_kdl_is_nan_ours_is_the_minimum_norm_answer(kdl):
+def test_wdls_where_kdl_is_nan_ours_is_the_minimum_norm_answer(kdl, kdl_ik_oracle):
     """KDL's wdls divides 0 by 0 when a weighted singular value is exactly zero and lambda = 0.
 
     Cases: task weights (1,1,1,0,0,0) and all zero; joint weights all zero,
@@ -172,7 +146,7 @@ def test_wdls_where_kdl_is_nan_ours_is_the_minimum_norm_answer(kdl):
     KDL is finite and we agree with it.
     """
     chains, cases, out = kdl
-    oracle = _oracle_module()
+    oracle = kdl_ik_oracle
     arm = chains["arm"]
     nan_cases = 0
     for spec in oracle.SINGULAR_SPECS:
