@@ -184,3 +184,24 @@ def test_floating_base_moves_the_whole_robot():
     np.testing.assert_allclose(J, numeric_jacobian(lambda v: floating.fk(v, "r_hand"), qf), atol=1e-8)
     chain = floating.chain("l_foot")
     assert chain.joint_names[:6] == floating.joint_names[:6] and chain.base_name == "world"
+
+
+def test_direct_kernel_calls_match_the_dispatcher_and_respect_layout(robot):
+    """The one-configuration paths call compiled entry points directly: same answers, any q layout."""
+    from icubkin.kernels.jacobian import jacobian_only
+
+    chain = robot.chain("r_hand")
+    q = chain.sample_q(seed=12)
+    J_api = chain.jacobian(q)
+    J_kernel = np.empty((6, 10))
+    assert jacobian_only(chain.compiled_tip.kernel_ints, chain.compiled_tip.kernel_geo, q, J_kernel)
+    np.testing.assert_array_equal(J_api, J_kernel)
+    strided = np.zeros(20)
+    strided[::2] = q
+    view = strided[::2]  # not contiguous: must not go through the direct entry point
+    np.testing.assert_array_equal(chain.fk(view), chain.fk(q))
+    np.testing.assert_array_equal(chain.jacobian(view), J_api)
+    readonly = q.copy()
+    readonly.setflags(write=False)
+    np.testing.assert_array_equal(chain.jacobian(readonly), J_api)
+    np.testing.assert_array_equal(robot.fk_all(robot.sample_q(seed=1)[::1]), robot.fk_all(robot.sample_q(seed=1)))

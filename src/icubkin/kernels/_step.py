@@ -4,8 +4,11 @@ Layout of one segment (see :mod:`icubkin.model.compiled`):
 ``ints[k] = (parent, joint type, q index)`` and
 ``geo[k] = (origin[3], axis[3], post rotation[9] row-major, post translation[3])``.
 The child frame is ``P @ Trans(origin) @ Motion(axis, v) @ Post``.
-``REVOLUTE_Z`` is a revolute joint about z through the origin (every DH row),
-which takes a quarter of the general rotation's arithmetic.
+``REVOLUTE_Z`` is a revolute joint about z through the origin, which takes a
+quarter of the general rotation's arithmetic. ``DH`` is the standard DH row
+itself, ``Rz(q + offset) Tz(d) Tx(a) Rx(alpha)``, with
+``geo[k, 0:6] = (cos offset, sin offset, a, d, cos alpha, sin alpha)`` (its
+``Post`` is still stored, for the numpy twins): half the arithmetic again.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import math
 
 from numba import njit
 
-FIXED, REVOLUTE, PRISMATIC, REVOLUTE_Z = 0, 1, 2, 3
+FIXED, REVOLUTE, PRISMATIC, REVOLUTE_Z, DH = 0, 1, 2, 3, 4
 
 
 @njit(cache=True, inline="always")
@@ -27,6 +30,20 @@ def step(p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c
     Jacobian needs. Scalars, not arrays, so that numba keeps a serial chain's running
     frame in registers.
     """
+    if jt == DH:
+        co, so, a, d, ca, sa = g[0], g[1], g[2], g[3], g[4], g[5]
+        st = s * co + c * so  # sin, cos of q + offset
+        ct = c * co - s * so
+        m00 = ct * p00 + st * p01
+        m10 = ct * p10 + st * p11
+        m20 = ct * p20 + st * p21
+        m01 = ct * p01 - st * p00
+        m11 = ct * p11 - st * p10
+        m21 = ct * p21 - st * p20
+        return (m00, ca * m01 + sa * p02, ca * p02 - sa * m01, p03 + a * m00 + d * p02,
+                m10, ca * m11 + sa * p12, ca * p12 - sa * m11, p13 + a * m10 + d * p12,
+                m20, ca * m21 + sa * p22, ca * p22 - sa * m21, p23 + a * m20 + d * p22,
+                p03, p13, p23, p02, p12, p22)
     if jt == REVOLUTE_Z:
         zx, zy, zz = p02, p12, p22
         ox, oy, oz = p03, p13, p23

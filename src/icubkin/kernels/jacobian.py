@@ -14,7 +14,7 @@ from numba import njit, prange
 import numpy as np
 
 from ._step import FIXED, PRISMATIC, store, step
-from .fk import batch_trig, finite, joint_trig
+from .fk import batch_trig, finite, joint_trig, row_trig
 
 
 @njit(cache=True, inline="always")
@@ -60,7 +60,8 @@ def jacobian_path(ints, geo, q, T, J):
     """Tip frame into ``T`` (4, 4) and Jacobian into ``J`` (6, ncols). False if ``q`` is not finite."""
     if not finite(q):
         return False
-    jacobian_path_into(ints, geo, q, q[:0], q[:0], T, J)
+    S, C = row_trig(q)
+    jacobian_path_into(ints, geo, q, S, C, T, J)
     return True
 
 
@@ -69,7 +70,8 @@ def jacobian_only(ints, geo, q, J):
     """Jacobian into ``J`` (6, ncols), without the tip frame. False if ``q`` is not finite."""
     if not finite(q):
         return False
-    jacobian_path_into(ints, geo, q, q[:0], q[:0], J[:0, :0], J)
+    S, C = row_trig(q)
+    jacobian_path_into(ints, geo, q, S, C, J[:0, :0], J)
     return True
 
 

@@ -20,6 +20,7 @@ from ..kernels.fk import fk_path_batch as _fk_path_batch
 from ..kernels.jacobian import jacobian_only as _jac_only
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
+from .direct import Direct
 from .inputs import as_batch, as_float, non_finite_error, shape_error
 
 if TYPE_CHECKING:
@@ -27,6 +28,11 @@ if TYPE_CHECKING:
 
 
 _F64 = np.dtype(np.float64)
+# one-configuration kernels, called past numba's dispatch when q is a C-contiguous float64 vector
+_fk_path_direct = Direct(_fk_path)
+_fk_all_direct = Direct(_fk_all)
+_jac_only_direct = Direct(_jac_only)
+_jac_path_direct = Direct(_jac_path)
 
 
 def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
@@ -36,7 +42,8 @@ def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
         if a.shape[0] != model.nq:
             raise shape_error(a, names)
         out = np.empty((4, 4))
-        if not _fk_path(model.kernel_ints, model.kernel_geo, a, out):
+        kernel = (_fk_path_direct.entry or _fk_path_direct) if a.strides[0] == 8 else _fk_path
+        if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
     Q, batch = as_batch(a, names)
@@ -52,7 +59,8 @@ def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1 and a.shape[0] == model.nq:
         out = np.empty((m, 4, 4))
-        if not _fk_all(model.kernel_ints, model.kernel_geo, a, out):
+        kernel = (_fk_all_direct.entry or _fk_all_direct) if a.strides[0] == 8 else _fk_all
+        if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
     Q, batch = as_batch(a, names)
@@ -79,11 +87,14 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
         if a.shape[0] != n:
             raise shape_error(a, names)
         J = np.empty((6, n))
+        contiguous = a.strides[0] == 8
         if with_pose:
             T = np.empty((4, 4))
-            ok = _jac_path(model.kernel_ints, model.kernel_geo, a, T, J)
+            kernel = (_jac_path_direct.entry or _jac_path_direct) if contiguous else _jac_path
+            ok = kernel(model.kernel_ints, model.kernel_geo, a, T, J)
         else:
-            ok = _jac_only(model.kernel_ints, model.kernel_geo, a, J)
+            kernel = (_jac_only_direct.entry or _jac_only_direct) if contiguous else _jac_only
+            ok = kernel(model.kernel_ints, model.kernel_geo, a, J)
         if not ok:
             raise non_finite_error(a, names)
         return (J, T) if with_pose else J

@@ -5,7 +5,8 @@ immutable description), in topological order:
 
 - ``ints`` (m, 3) int64: parent index (-1 for the base), joint type code
   (:class:`JointType`, or ``REVOLUTE_Z`` = 3 for a revolute joint about z through
-  the origin, the DH case the kernels special-case), column of ``q`` (-1 for a fixed joint);
+  the origin, or ``DH`` = 4 when the tip is moreover ``Tz(d) Tx(a) Rx(alpha)``: see
+  :mod:`icubkin.kernels._step`), column of ``q`` (-1 for a fixed joint);
 - ``geo`` (m, 18) float64: the joint's origin (3) and unit axis (3) in the
   segment's root frame, then the *post* frame (rotation 3x3 row-major,
   translation 3) such that the tip is ``Trans(origin) Motion(axis, q) Post``.
@@ -22,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import spatial
-from ..kernels._step import REVOLUTE_Z
+from ..kernels._step import DH, REVOLUTE_Z
 from .joint import JointType
 from .segment import Segment
 
@@ -67,6 +68,16 @@ def _post(seg: Segment) -> np.ndarray:
     return seg.f_tip
 
 
+def _dh_form(F: np.ndarray):
+    """(a, d, cos alpha, sin alpha) when ``F = Tz(d) Tx(a) Rx(alpha)`` exactly, else None."""
+    R, p = F[:3, :3], F[:3, 3]
+    if R[0, 0] != 1.0 or R[0, 1] != 0.0 or R[0, 2] != 0.0 or R[1, 0] != 0.0 or R[2, 0] != 0.0 or p[1] != 0.0:
+        return None
+    if R[1, 1] != R[2, 2] or R[2, 1] != -R[1, 2]:
+        return None
+    return float(p[0]), float(p[2]), float(R[1, 1]), float(R[2, 1])
+
+
 def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols: Sequence[int], nq: int) -> CompiledModel:
     """Compile segments (topological order) with parent indices and q columns."""
     m = len(segments)
@@ -77,10 +88,14 @@ def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols:
         code = int(j.type)
         if j.type == JointType.REVOLUTE and j.axis == (0.0, 0.0, 1.0) and j.origin == (0.0, 0.0, 0.0):
             code = REVOLUTE_Z
-        ints[k] = (par, code, col if j.is_moving else -1)
+        dh = _dh_form(seg.f_tip) if code == REVOLUTE_Z else None
+        ints[k] = (par, DH if dh else code, col if j.is_moving else -1)
         if j.type == JointType.REVOLUTE:
             geo[k, 0:3] = j.origin
         geo[k, 3:6] = j.axis
+        if dh:
+            a, d, ca, sa = dh
+            geo[k, 0:6] = (np.cos(j.offset), np.sin(j.offset), a, d, ca, sa)
         post = _post(seg)
         geo[k, 6:15] = post[:3, :3].ravel()
         geo[k, 15:18] = post[:3, 3]
