@@ -139,21 +139,21 @@ def test_gravity_points_down_in_every_frame_and_the_servos_are_sane(mujoco, fram
 
 
 def test_cli_export(mujoco, tmp_path, capsys):
-    from icubkin import cli_sim
+    from icubkin import cli
 
     out = tmp_path / "sub" / "icub.xml"
-    assert cli_sim.main(["export-mjcf", "--frame", "webots", "--floating-base", "-o", str(out)]) == 0
+    assert cli.main(["export-mjcf", "--frame", "webots", "--floating-base", "-o", str(out)]) == 0
     m = mujoco.MjModel.from_xml_string(out.read_text())
     assert m.njnt == 38 and "floating base" in capsys.readouterr().out
-    assert cli_sim.main(["export-mjcf", "--webots", "printed", "-o", str(tmp_path / "w.xml")]) == 0
+    assert cli.main(["export-mjcf", "--webots", "printed", "-o", str(tmp_path / "w.xml")]) == 0
     assert mujoco.MjModel.from_xml_string((tmp_path / "w.xml").read_text()).nu == 37
     capsys.readouterr()
-    assert cli_sim.main(["export-mjcf", "--webots", "printed", "--floating-base", "-o", str(out)]) == 2
+    assert cli.main(["export-mjcf", "--webots", "printed", "--floating-base", "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("icubkin: error:") and err.count("\n") == 1
     (tmp_path / "file").write_text("")
-    assert cli_sim.main(["export-mjcf", "-o", str(tmp_path / "file" / "x.xml")]) == 2  # a file where a folder goes
+    assert cli.main(["export-mjcf", "-o", str(tmp_path / "file" / "x.xml")]) == 2  # a file where a folder goes
     assert "cannot write" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exc:
-        cli_sim.main(["export-mjcf", "--frame", "moon", "-o", str(out)])
+        cli.main(["export-mjcf", "--frame", "moon", "-o", str(out)])
     assert exc.value.code == 2

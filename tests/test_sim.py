@@ -176,17 +176,17 @@ def test_the_printed_webots_model_draws_the_circle_elsewhere():
 
 @needs_mujoco
 def test_cli_sim_circle_without_rendering(tmp_path, capsys):
-    from icubkin import cli_sim
+    from icubkin import cli
 
     out = tmp_path / "c"
-    assert cli_sim.main(["sim", "circle", "--out", str(out), "--points", "4", "--hold", "0.3", "--move", "0.2",
+    assert cli.main(["sim", "circle", "--out", str(out), "--points", "4", "--hold", "0.3", "--move", "0.2",
                          "--no-render"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["settle_error_max_m"] < 1e-3 and (out / "circle_plot.png").stat().st_size > 10_000
     log = np.load(out / "circle_log.npz")
     assert log["q"].shape[1] == 10 and "tip_r_hand" in log
     assert "max" in capsys.readouterr().out
-    assert cli_sim.main(["sim", "circle", "--out", str(out), "--points", "2"]) == 2
+    assert cli.main(["sim", "circle", "--out", str(out), "--points", "2"]) == 2
     assert capsys.readouterr().err.count("\n") == 1
 
 

@@ -468,7 +468,7 @@ def test_errors_are_icubkin_model_errors():
 # command line (icubkin.cli_model)
 # ----------------------------------------------------------------------------------------------
 def test_cli_export_then_info(tmp_path, capsys):
-    from icubkin.cli_model import main
+    from icubkin.cli import main
 
     out = tmp_path / "icub.urdf"
     assert main(["export-urdf", "--version", "v2.5", "-o", str(out)]) == 0
@@ -486,7 +486,7 @@ def test_cli_export_then_info(tmp_path, capsys):
 
 
 def test_cli_bad_input_exits_2_with_one_line(tmp_path, capsys):
-    from icubkin.cli_model import main
+    from icubkin.cli import main
 
     bad = tmp_path / "bad.urdf"
     bad.write_text(BOMB)

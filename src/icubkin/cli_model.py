@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 
 from .errors import IcubkinError
 
@@ -154,23 +153,3 @@ def register(subparsers) -> None:
         return _cmd_info_file(args) if args.file else builtin(args)
 
     existing.set_defaults(func=info)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """These commands alone (``python -m icubkin.cli_model ...``), with icubkin's error handling."""
-    p = argparse.ArgumentParser(prog="icubkin", description="iCub model exchange (URDF).",
-                                epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
-    register(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(argv)
-    try:
-        return args.func(args)
-    except BrokenPipeError:
-        return 0
-    except (IcubkinError, ValueError, KeyError) as exc:
-        msg = str(exc) if not isinstance(exc, KeyError) or isinstance(exc, IcubkinError) else f"unknown name {exc}"
-        print(f"icubkin: error: {msg}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from .errors import IcubkinError
@@ -138,22 +137,3 @@ def register(subparsers) -> None:
     c.add_argument("--no-render", action="store_true", help="skip the PNG frame and the GIF (no OpenGL needed)")
     c.add_argument("--fps", type=float, default=12.0, help="animation frames per second")
     c.set_defaults(func=_cmd_sim_circle)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """These commands alone, with the ``icubkin`` error handling (for tests and before wiring)."""
-    p = argparse.ArgumentParser(prog="icubkin", description="icubkin simulation commands")
-    register(p.add_subparsers(dest="command", required=True))
-    args = p.parse_args(argv)
-    try:
-        return args.func(args)
-    except BrokenPipeError:
-        return 0
-    except (IcubkinError, ValueError, KeyError) as exc:
-        msg = str(exc) if not isinstance(exc, KeyError) or isinstance(exc, IcubkinError) else f"unknown name {exc}"
-        print(f"icubkin: error: {msg}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())
