@@ -4,7 +4,10 @@ Every test runs something small and checks its outcome; nothing depends on the w
 """
 
 import base64
+import dataclasses
+import importlib.util
 import io
+import os
 import re
 from html.parser import HTMLParser
 
@@ -17,6 +20,7 @@ from icubkin import cli  # noqa: E402
 from icubkin.report import experiments as E  # noqa: E402
 from icubkin.report import render  # noqa: E402
 from icubkin.report import reproduce as R  # noqa: E402
+from icubkin.report import sim_circle as S  # noqa: E402
 from icubkin.report.progress import Progress  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -172,23 +176,25 @@ class _Refs(HTMLParser):
                 self.ids.add(v)
 
 
-def test_report_has_every_section_and_figure(report_dir):
+def test_report_has_every_section_and_figure(quick_results, report_dir):
     page = (report_dir / "index.html").read_text(encoding="utf-8")
     p = _Refs()
     p.feed(page)
     for anchor in render.SECTIONS:
         assert anchor in p.ids, anchor
-    for name in render.FIGURES:
+    names = render.figure_names(quick_results)
+    assert set(render.FIGURES) <= set(names)
+    for name in names:
         assert f"fig-{name}" in p.ids, name
         png = (report_dir / "figures" / f"{name}.png").read_bytes()
         assert png.startswith(PNG_MAGIC) and len(png) > 10_000
     imgs = [v for tag, k, v in p.refs if tag == "img"]
-    assert len(imgs) == len(render.FIGURES)
+    assert len(imgs) == len(names)
     for v in imgs:
         assert v.startswith("data:image/png;base64,")
         assert base64.b64decode(v.split(",", 1)[1]).startswith(PNG_MAGIC)
     md = (report_dir / "report.md").read_text(encoding="utf-8")
-    for name in render.FIGURES:
+    for name in names:
         assert f"(figures/{name}.png)" in md
     assert md.count("\n## ") == page.count("<h2")
 
@@ -217,6 +223,110 @@ def test_report_numbers_come_from_the_run(quick_results, report_dir):
     assert f"{int(jl.ok.sum())}/{len(jl.ok)}" in md
     assert "Mode: **quick" in md
     assert f"step budget {res.settings.max_steps} per goal" in md
+
+
+# --- the circle in simulation (MuJoCo) ---------------------------------------------------------------
+def _needs_mujoco():
+    """Skip where MuJoCo is missing, unless the environment variable CI is set: then fail."""
+    if importlib.util.find_spec("mujoco") is None:
+        msg = "MuJoCo is not installed (pip install 'icubkin[sim]')"
+        if os.environ.get("CI"):
+            pytest.fail(msg + "; CI is set, so this is a failure")
+        pytest.skip(msg + "; set CI to make this a failure")
+
+
+def _section(md: str) -> str:
+    return md.split("## The circle in simulation", 1)[1].split("\n## ", 1)[0]
+
+
+def test_simulation_section_has_its_figures_and_table(quick_results, report_dir):
+    _needs_mujoco()
+    x = quick_results.simulation
+    assert x.available and x.trajectory == R.SIM_TRAJECTORY and x.within_limits
+    assert [r.model for r in x.runs] == list(S.MODELS)
+    page = (report_dir / "index.html").read_text(encoding="utf-8")
+    p = _Refs()
+    p.feed(page)
+    assert "sim-circle" in p.ids and "fig-sim_circle" in p.ids
+    md = (report_dir / "report.md").read_text(encoding="utf-8")
+    sec = _section(md)
+    assert "(figures/sim_circle.png)" in sec and "> Finding:" in sec
+    table = [ln for ln in sec.splitlines() if ln.startswith("| ")]
+    assert len(table) == 1 + len(x.runs)                              # header + one row per simulated robot
+    assert all(any(ln.startswith(f"| {r.label} |") for ln in table) for r in x.runs)
+    # the numbers of the table come from the run
+    pr = x.run("printed")
+    assert f"{render.mm(pr.vs_dh.mean())} / {render.mm(pr.vs_dh.max())}" in sec
+    assert f"{render.mm(x.run('dh').settle_error.mean())} / {render.mm(x.run('dh').settle_error.max())}" in sec
+    # the plot: metres, the frame named
+    from icubkin.report import figures
+
+    fig = figures.fig_sim_circle(quick_results)
+    labels = [a.get_xlabel() for a in fig.axes] + [a.get_ylabel() for a in fig.axes]
+    for axis in ("x", "y", "z"):
+        assert any(lab.startswith(f"{axis} [m] ({render.FRAME}") for lab in labels), (axis, labels)
+    if x.images:                                                    # rendering worked: the MuJoCo frame is there
+        assert "fig-sim_frame" in p.ids and (report_dir / "figures" / "sim_frame.png").stat().st_size > 10_000
+        assert set(x.images) == set(S.RENDERED) and x.images["dh"].shape == (480, 640, 3)
+    else:
+        assert x.render_reason and "No OpenGL backend" in sec
+        if os.environ.get("CI"):
+            pytest.fail(f"CI is set but MuJoCo rendered no frame: {x.render_reason}")
+
+
+def test_simulated_dh_model_settles_and_the_printed_webots_model_is_off(quick_results):
+    _needs_mujoco()
+    x = quick_results.simulation
+    dh, pr = x.run("dh"), x.run("printed")
+    assert dh.settle_error.max() < 1e-3 and dh.vs_dh.max() < 1e-3     # gravity compensated: on the kinematic hand
+    assert np.linalg.norm(dh.centre - x.circle.center) < 1e-3 and abs(dh.radius - x.circle.radius) < 1e-3
+    assert pr.settle_error.max() < 1e-3                               # its servos settle just as well ...
+    assert x.from_dh("printed").min() > 0.01                          # ... on another arm: every point > 10 mm off
+    assert np.linalg.norm(x.centre_from_dh("printed")) > 0.01 and x.tilt("printed") > 1.0
+    assert x.from_dh("corrected_axes").max() < 2e-3                   # the DH axes fix it (hand-read coordinates)
+    assert x.axis_angles["r_shoulder_pitch"][0] > 10 and x.axis_angles["r_elbow"][0] < 0.5
+    assert x.run("dh_nocomp").settle_error.max() > 5e-3               # no compensation: the hand sags
+
+
+def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
+    from icubkin.sim import _backend
+
+    def missing():
+        raise _backend.SimUnavailable("MuJoCo is not installed (No module named 'mujoco'); pip install 'icubkin[sim]'")
+
+    monkeypatch.setattr(_backend, "import_mujoco", missing)
+    x = S.sim_circle(E.seed_circle(n=4), np.zeros((4, E.arm().nq)))
+    assert not x.available and "not installed" in x.reason
+    res = dataclasses.replace(quick_results, simulation=x)
+    assert render.figure_names(res) == render.FIGURES
+    page = render.write_report(res, tmp_path / "rep")
+    p = _Refs()
+    p.feed(page.read_text(encoding="utf-8"))
+    assert set(render.SECTIONS) <= p.ids and not any(i.startswith("fig-sim") for i in p.ids)
+    assert all(f"fig-{n}" in p.ids for n in render.FIGURES)
+    sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
+    assert "MuJoCo is not installed here" in sec and "icubkin[sim]" in sec
+    assert "libegl1" in sec and "libosmesa6" in sec and "| " not in sec
+
+
+def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_results, tmp_path):
+    _needs_mujoco()
+    from icubkin.sim import _backend
+
+    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")
+    c = E.seed_circle(n=4)
+    q = E.circle_ik(c).by_label(R.SIM_TRAJECTORY).q
+    x = S.sim_circle(c, q, models=("dh", "printed"), move_time=0.1, hold_time=0.3)
+    assert x.available and not x.images and "OpenGL" in x.render_reason
+    assert x.run("dh").settle_error.max() < 1e-3 and x.from_dh("printed").min() > 0.01
+    res = dataclasses.replace(quick_results, simulation=x)
+    assert render.figure_names(res) == render.FIGURES + ("sim_circle",)
+    render.write_report(res, tmp_path / "rep")
+    sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
+    assert "(figures/sim_circle.png)" in sec and "sim_frame" not in sec
+    assert "No OpenGL backend rendered offscreen here" in sec and "libosmesa6" in sec
+    assert sum(ln.startswith("| ") for ln in sec.splitlines()) == 3   # header + the two robots
+    assert "> Finding:" in sec
 
 
 def test_mm_formatting():

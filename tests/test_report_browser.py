@@ -89,9 +89,12 @@ def test_dom_has_every_figure_as_a_data_uri(browser_run):
     r = browser_run["dom"]
     assert r.returncode == 0, r.stderr[-800:]
     dom = r.stdout
+    # the figures of this run: every figure of the report, and the MuJoCo section's where it ran
+    names = re.findall(r"\]\(figures/(\w+)\.png\)", (browser_run["page"].parent / "report.md").read_text())
+    assert set(render.FIGURES) <= set(names) <= set(render.FIGURES + render.SIM_FIGURES)
     srcs = re.findall(r'<img[^>]*\ssrc="([^"]*)"', dom)
-    assert len(srcs) == len(render.FIGURES)
+    assert len(srcs) == len(names)
     assert all(s.startswith("data:image/png;base64,") and len(s) > 10_000 for s in srcs)
     for anchor in render.SECTIONS:
         assert f'id="{anchor}"' in dom
-    assert np.all([f'id="fig-{n}"' in dom for n in render.FIGURES])
+    assert np.all([f'id="fig-{n}"' in dom for n in names])

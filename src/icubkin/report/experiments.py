@@ -149,12 +149,14 @@ class Settings:
     tree_pairs: int = 100
     torso_radii: tuple[float, ...] = (0.03, 0.05, 0.08, 0.10)
     seed: int = 0
+    sim_move_time: float = 0.4                 # MuJoCo: per circle point, the servo targets ramp [s] ...
+    sim_hold_time: float = 0.6                 # ... then hold [s]; the hand is read at the end of the hold
     quick: bool = False
 
     @classmethod
     def quick_settings(cls) -> Settings:
         return cls(max_steps=250, circle_points=8, circle_budgets=(16, 100, 250), tree_pairs=20,
-                   torso_radii=(0.05, 0.10), quick=True)
+                   torso_radii=(0.05, 0.10), sim_move_time=0.2, sim_hold_time=0.3, quick=True)
 
 
 # --- 6.1 / 6.2: forward kinematics -------------------------------------------------------------------

@@ -4,7 +4,9 @@
 (with a progress bar on stderr); :func:`reproduce` renders them with
 :mod:`icubkin.report.render` into ``DIR/index.html`` (self-contained: the
 figures are embedded as base64 PNG), ``DIR/report.md`` and
-``DIR/figures/*.png``, and returns the path of the page.
+``DIR/figures/*.png``, and returns the path of the page. The circle in
+simulation (:mod:`icubkin.report.sim_circle`) needs MuJoCo (``icubkin[sim]``);
+without it that section says so and the rest of the report is unchanged.
 """
 
 from __future__ import annotations
@@ -19,8 +21,12 @@ import numpy as np
 from ..errors import IcubkinError
 from . import experiments as E
 from .progress import Progress
+from .sim_circle import MODELS, SimCircleExperiment, sim_circle
 
 __all__ = ["Results", "run_all", "reproduce"]
+
+#: The joint trajectory sent to the simulated robots: section 6.3.2's default IK, torso frozen, within the limits.
+SIM_TRAJECTORY = "default, limits, torso frozen"
 
 
 @dataclass
@@ -39,6 +45,7 @@ class Results:
     drawing: E.DrawingExperiment
     timings: dict = field(default_factory=dict)
     meta: dict = field(default_factory=dict)
+    simulation: SimCircleExperiment | None = None   # the circle in MuJoCo (None: not run)
 
 
 def _meta() -> dict:
@@ -75,6 +82,15 @@ def run_all(settings: E.Settings | None = None, progress: Progress | None = None
     bar.start("circle, inverse kinematics (6.3.2)", 6)
     ci = E.circle_ik(circle, tick=bar)
     bar.done()
+    bar.start("the circle in MuJoCo (servos, gravity)", len(MODELS) + 1)
+    trajectory = ci.by_label(SIM_TRAJECTORY)
+    simulation = sim_circle(circle, trajectory.q, trajectory=trajectory.label, move_time=s.sim_move_time,
+                            hold_time=s.sim_hold_time, tick=bar)
+    bar.done()
+    started = meta.pop("started")
+    meta["mujoco"] = (f"{simulation.mujoco_version} (OpenGL: {simulation.backend or 'none'})" if simulation.available
+                      else "not available")
+    meta["started"] = started
     bar.start("a point out of reach (Fig. 6.9)", 5)
     oor = E.out_of_reach(max_steps=s.max_steps, tick=bar)
     bar.done()
@@ -88,7 +104,7 @@ def run_all(settings: E.Settings | None = None, progress: Progress | None = None
     tree = E.tree_study(s.tree_pairs, seed=s.seed, tick=bar)
     bar.done()
     drawing = E.drawing()
-    return Results(s, fk, grid, cc, ci, oor, orient, torso, tree, drawing, dict(bar.timings), meta)
+    return Results(s, fk, grid, cc, ci, oor, orient, torso, tree, drawing, dict(bar.timings), meta, simulation)
 
 
 def _prepare(out) -> Path:
