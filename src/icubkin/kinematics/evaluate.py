@@ -81,8 +81,16 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
     path's base frame (KDL's ``ChainJntToJacSolver``). With ``with_pose`` the
     tip frame ``(..., 4, 4)`` comes too, from the same pass.
     """
-    a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     n = model.nq
+    if q.__class__ is np.ndarray and q.dtype is _F64 and q.ndim == 1 and q.shape[0] == n and q.strides[0] == 8:
+        # the control-loop case, kept to the bare minimum: one vector, C-contiguous, no pose
+        entry = _jac_only_direct.entry
+        if entry is not None and not with_pose:
+            J = np.empty((6, n))
+            if entry(model.kernel_ints, model.kernel_geo, q, J):
+                return J
+            raise non_finite_error(q, names)
+    a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1:
         if a.shape[0] != n:
             raise shape_error(a, names)
