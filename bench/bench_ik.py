@@ -806,14 +806,7 @@ def main(argv=None) -> int:
         "settings": settings,
         "notes": notes,
     }
-    report["environment"]["load_average_at_start"] = load_start
-    report["wall_s"] = time.perf_counter() - t_start
-    print(render_text(report))
-    print(f"\n(total wall time {report['wall_s']:.1f} s)")
-    if not args.no_write:
-        for path in write_results(report, args.results_dir):
-            print(f"wrote {path.relative_to(REPO) if path.is_relative_to(REPO) else path}")
-    return 0
+    return bk.finish(report, load_start, t_start, args, render_text, write_results)
 
 
 if __name__ == "__main__":

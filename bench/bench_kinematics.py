@@ -790,6 +790,18 @@ def parse_args(argv=None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+def finish(report: dict, load_start, t_start: float, args, render, write) -> int:
+    """Stamp the load and wall time, print ``render(report)``, write the results unless ``--no-write``."""
+    report["environment"]["load_average_at_start"] = load_start
+    report["wall_s"] = time.perf_counter() - t_start
+    print(render(report))
+    print(f"\n(total wall time {report['wall_s']:.1f} s)")
+    if not args.no_write:
+        for path in write(report, args.results_dir):
+            print(f"wrote {path.relative_to(REPO) if path.is_relative_to(REPO) else path}")
+    return 0
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
     sys.path.insert(0, str(HERE))
@@ -822,14 +834,7 @@ def main(argv=None) -> int:
         "goals": goals_of(rows),
         "notes": notes,
     }
-    report["environment"]["load_average_at_start"] = load_start
-    report["wall_s"] = time.perf_counter() - t_start
-    print(render_text(report))
-    print(f"\n(total wall time {report['wall_s']:.1f} s)")
-    if not args.no_write:
-        for path in write_results(report, args.results_dir):
-            print(f"wrote {path.relative_to(REPO) if path.is_relative_to(REPO) else path}")
-    return 0
+    return finish(report, load_start, t_start, args, render_text, write_results)
 
 
 if __name__ == "__main__":

@@ -454,6 +454,25 @@ def claim_holds(grid: ReachGrid, run: ReachRun) -> bool | None:
 
 
 # --- the circle --------------------------------------------------------------------------------------
+class _Distances:
+    """Mean and largest of ``self.distances`` [m], in millimetres."""
+
+    @property
+    def mean_mm(self) -> float:
+        return float(np.mean(self.distances) * 1000)
+
+    @property
+    def max_mm(self) -> float:
+        return float(np.max(self.distances) * 1000)
+
+
+class _Runs:
+    """Look a run up by its label in ``self.runs``."""
+
+    def by_label(self, label: str):
+        return next(r for r in self.runs if r.label == label)
+
+
 @dataclass(frozen=True)
 class Circle:
     """A circle of hand poses: centre (3,) [m], radius [m], plane normal (3,), orientation (3, 3), poses (n, 4, 4)."""
@@ -494,7 +513,7 @@ def seed_circle(n: int = 16, radius: float = 0.05, center=None, normal=(1.0, 0.0
 
 # --- 6.3.1: the circle with the velocity controller -------------------------------------------------
 @dataclass(frozen=True)
-class CircleRun:
+class CircleRun(_Distances):
     """The controller through the circle's points, each from where the previous one stopped.
 
     Attributes:
@@ -525,24 +544,15 @@ class CircleRun:
     seconds: float = 0.0
     steps_per_point: np.ndarray = field(repr=False, default=None)
 
-    @property
-    def mean_mm(self) -> float:
-        return float(np.mean(self.distances) * 1000)
-
-    @property
-    def max_mm(self) -> float:
-        return float(np.max(self.distances) * 1000)
 
 
 @dataclass(frozen=True)
-class CircleControllerExperiment:
+class CircleControllerExperiment(_Runs):
     circle: Circle
     q0: np.ndarray
     runs: list[CircleRun]
     params: dict
 
-    def by_label(self, label: str) -> CircleRun:
-        return next(r for r in self.runs if r.label == label)
 
 
 def default_controller_specs(budgets=(16, 100, 1000)) -> list[dict]:
@@ -597,7 +607,7 @@ def circle_controller(circle: Circle | None = None, specs: Sequence[dict] | None
 
 # --- 6.3.2: the circle by inverse position kinematics ------------------------------------------------
 @dataclass(frozen=True)
-class CircleIKRun:
+class CircleIKRun(_Distances):
     """One solver on every circle point (each solved from the same q0).
 
     Attributes:
@@ -631,22 +641,13 @@ class CircleIKRun:
     def fraction_ok(self) -> float:
         return float(np.mean(self.ok))
 
-    @property
-    def mean_mm(self) -> float:
-        return float(np.mean(self.distances) * 1000)
-
-    @property
-    def max_mm(self) -> float:
-        return float(np.max(self.distances) * 1000)
 
 
 @dataclass(frozen=True)
-class CircleIKExperiment:
+class CircleIKExperiment(_Runs):
     circle: Circle
     runs: list[CircleIKRun]
 
-    def by_label(self, label: str) -> CircleIKRun:
-        return next(r for r in self.runs if r.label == label)
 
 
 def _solve_circle(circle: Circle, label: str, method: str, limits: bool = True, torso: str = "frozen",
