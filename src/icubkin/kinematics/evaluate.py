@@ -113,3 +113,38 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
         raise non_finite_error(Q, names)
     J = J.reshape(batch + (6, n))
     return (J, T.reshape(batch + (4, 4))) if with_pose else J
+
+
+def bound_fk_and_jacobian(model: CompiledModel, names: Sequence[str]):
+    """(fk(q), jacobian(q, with_pose=False)) of one serial path, with the one-vector case inlined.
+
+    The closures keep the model's arrays and sizes in local cells, so the control-loop call (one
+    C-contiguous float64 vector) costs only the checks that make the direct kernel call safe; every
+    other input goes through :func:`fk_tip` / :func:`jacobian_tip`. Same results either way.
+    """
+    ki, kg, n = model.kernel_ints, model.kernel_geo, model.nq
+    vector, contiguous, jshape, tshape = (n,), (8,), (6, n), (4, 4)
+    empty, ndarray, f64 = np.empty, np.ndarray, _F64
+
+    def fk(q):
+        if q.__class__ is ndarray and q.dtype is f64 and q.shape == vector and q.strides == contiguous:
+            entry = _fk_path_direct.entry
+            if entry is not None:
+                out = empty(tshape)
+                if entry(ki, kg, q, out):
+                    return out
+                raise non_finite_error(q, names)
+        return fk_tip(model, q, names)
+
+    def jacobian(q, with_pose=False):
+        if (not with_pose and q.__class__ is ndarray and q.dtype is f64 and q.shape == vector
+                and q.strides == contiguous):
+            entry = _jac_only_direct.entry
+            if entry is not None:
+                J = empty(jshape)
+                if entry(ki, kg, q, J):
+                    return J
+                raise non_finite_error(q, names)
+        return jacobian_tip(model, q, names, with_pose)
+
+    return fk, jacobian

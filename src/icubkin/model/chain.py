@@ -96,9 +96,15 @@ class Chain(_names.JointSet):
             k += s.joint.is_moving
         return compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
 
+    @cached_property
+    def _bound(self):
+        return evaluate.bound_fk_and_jacobian(self.compiled_tip, self.joint_names)
+
     def fk(self, q, segment: str | None = None) -> np.ndarray:
         """Pose of the tip (or of ``segment``) in the base frame: (..., nq) -> (..., 4, 4) [m]."""
-        if segment is None or segment == self.tip_name:
+        if segment is None:
+            return self._bound[0](q)
+        if segment == self.tip_name:
             return evaluate.fk_tip(self.compiled_tip, q, self.joint_names)
         if segment == self._base_name:
             return np.broadcast_to(np.eye(4), np.shape(q)[:-1] + (4, 4)).copy()
@@ -117,7 +123,7 @@ class Chain(_names.JointSet):
         reference point at the tip; expressed in the base frame (KDL's
         ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
         """
-        return evaluate.jacobian_tip(self.compiled_tip, q, self.joint_names, with_pose)
+        return self._bound[1](q, with_pose)
 
     # --- inverse kinematics -----------------------------------------------------------
     def ik(self, target, q0=None, *, method="default", task_weights=None, joint_weights=None, **options):

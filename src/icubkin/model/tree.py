@@ -217,9 +217,19 @@ class Tree(_names.JointSet):
             self._tip_models[tip] = model
         return model
 
+    @cached_property
+    def _tip_bound(self) -> dict:
+        return {}
+
+    def _bound(self, tip: str):
+        bound = self._tip_bound.get(tip)
+        if bound is None:
+            bound = self._tip_bound[tip] = evaluate.bound_fk_and_jacobian(self._tip_model(tip), self.joint_names)
+        return bound
+
     def fk(self, q, tip: str) -> np.ndarray:
         """Pose of segment ``tip`` in the base frame: q (..., nq) -> (..., 4, 4) [m]."""
-        return evaluate.fk_tip(self._tip_model(tip), q, self.joint_names)
+        return self._bound(tip)[0](q)
 
     def fk_all(self, q) -> np.ndarray:
         """Pose of every segment (``segment_names`` order) in the base frame: (..., nq) -> (..., m, 4, 4)."""
@@ -232,7 +242,7 @@ class Tree(_names.JointSet):
         expressed in the base frame; zero columns for joints off the path
         from the base to ``tip``. With ``with_pose``, returns ``(J, T_tip)``.
         """
-        return evaluate.jacobian_tip(self._tip_model(tip), q, self.joint_names, with_pose)
+        return self._bound(tip)[1](q, with_pose)
 
     # --- inverse kinematics -----------------------------------------------------------
     def ik(self, targets, q0=None, *, method="default", task_weights=None, joint_weights=None, frozen=(), **options):
