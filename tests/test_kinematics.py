@@ -205,3 +205,19 @@ def test_direct_kernel_calls_match_the_dispatcher_and_respect_layout(robot):
     readonly.setflags(write=False)
     np.testing.assert_array_equal(chain.jacobian(readonly), J_api)
     np.testing.assert_array_equal(robot.fk_all(robot.sample_q(seed=1)[::1]), robot.fk_all(robot.sample_q(seed=1)))
+
+
+def test_chains_and_trees_pickle_after_use(robot):
+    """Bound fast paths are caches of closures: dropped when pickling, rebuilt after."""
+    import pickle
+
+    chain = robot.chain("r_hand")
+    q = chain.sample_q(seed=13)
+    J, T = chain.jacobian(q), chain.fk(q)
+    robot.fk(robot.sample_q(seed=1), "l_foot")
+    chain2 = pickle.loads(pickle.dumps(chain))
+    robot2 = pickle.loads(pickle.dumps(robot))
+    np.testing.assert_array_equal(chain2.jacobian(q), J)
+    np.testing.assert_array_equal(chain2.fk(q), T)
+    qt = robot.sample_q(seed=2)
+    np.testing.assert_array_equal(robot2.fk(qt, "l_foot"), robot.fk(qt, "l_foot"))

@@ -137,6 +137,10 @@ def bound_fk_and_jacobian(model: CompiledModel, names: Sequence[str]):
         return fk_tip(model, q, names)
 
     def jacobian(q, with_pose=False):
+        """Geometric Jacobian (..., 6, n) of the tip: rows vx vy vz wx wy wz, tip reference point, base frame.
+
+        With ``with_pose`` returns ``(J, T_tip)``.
+        """
         if (not with_pose and q.__class__ is ndarray and q.dtype is f64 and q.shape == vector
                 and q.strides == contiguous):
             entry = _jac_only_direct.entry

@@ -116,14 +116,18 @@ class Chain(_names.JointSet):
         """Pose of every segment's tip in the base frame: (..., nq) -> (..., len(self), 4, 4)."""
         return evaluate.fk_all(self.compiled, q, self.joint_names)
 
-    def jacobian(self, q, with_pose: bool = False):
-        """Geometric Jacobian of the tip, (..., nq) -> (..., 6, nq).
+    @cached_property
+    def jacobian(self):
+        """``jacobian(q, with_pose=False)``: the geometric Jacobian of the tip, (..., nq) -> (..., 6, nq).
 
         Rows (vx, vy, vz, wx, wy, wz) [m/s, rad/s per unit joint velocity];
         reference point at the tip; expressed in the base frame (KDL's
         ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
+
+        (A function bound to this chain's compiled arrays, cached on first use:
+        a control loop calling it pays no method layer.)
         """
-        return self._bound[1](q, with_pose)
+        return self._bound[1]
 
     # --- inverse kinematics -----------------------------------------------------------
     def ik(self, target, q0=None, *, method="default", task_weights=None, joint_weights=None, **options):

@@ -44,6 +44,9 @@ class Segment:
     def __setattr__(self, key, value):
         raise AttributeError("Segment is immutable")
 
+    def __reduce__(self):
+        return (Segment, (self.name, self.joint, np.array(self.f_tip)))
+
     def __repr__(self) -> str:
         j = self.joint
         kind = j.type.name.lower()
