@@ -17,7 +17,9 @@ from .errors import (
     ShapeError,
     UnknownNameError,
 )
-from .io.urdf import CoupledTree, Coupling, UrdfError, load_urdf, read_urdf, save_urdf
+from .errors import UrdfError
+from .io.urdf import load_urdf, read_urdf, save_urdf
+from .model.coupling import CoupledTree, Coupling
 from .model import Chain, DHConvention, DHRow, Joint, JointType, Segment, Tree
 from .robots.icub import icub
 

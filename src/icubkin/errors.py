@@ -20,6 +20,8 @@ __all__ = [
     "DuplicateNameError",
     "JointLimitError",
     "ModelError",
+    "UrdfError",
+    "did_you_mean",
 ]
 
 
@@ -41,6 +43,16 @@ class InvalidFrameError(IcubkinError, ValueError):
 
 class ModelError(IcubkinError, ValueError):
     """A robot description is inconsistent (a missing parent, a zero axis, ...)."""
+
+
+class UrdfError(ModelError):
+    """A URDF that cannot be read or written: malformed, hostile, too large, or not a tree."""
+
+
+def did_you_mean(name, names) -> str:
+    """``"; did you mean 'x', 'y'?"`` for the names close to ``name``, or ``""``."""
+    close = difflib.get_close_matches(str(name), list(names), n=3, cutoff=0.6)
+    return f"; did you mean {', '.join(map(repr, close))}?" if close else ""
 
 
 class DuplicateNameError(ModelError):

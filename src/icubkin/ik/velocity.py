@@ -237,7 +237,6 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
 
     J = np.broadcast_to(J, batch + (6, n))
     v = np.broadcast_to(v, batch + (6,))
-    k = min(6, n)
     if n == 0:
         qdot = np.zeros(batch + (0,))
         s = np.zeros(batch + (0,))

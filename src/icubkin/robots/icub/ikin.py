@@ -64,7 +64,7 @@ import numpy as np
 
 from ... import spatial
 from ...errors import ModelError, UnknownNameError
-from ...io.urdf import CoupledTree, Coupling
+from ...model.coupling import CoupledTree, Coupling
 from ...model.joint import Joint
 from ...model.segment import Segment
 from ...model.tree import Tree

@@ -1,0 +1,275 @@
+"""URDF export: a tree (or a coupled tree) as a URDF file with limits and simple geometry.
+
+See :mod:`icubkin.io.urdf` for the conventions; what is written: limits, simple geometry (a
+sphere at each link frame, a cylinder from it to each child joint, a box on end links; visual
+and collision alike) and inertials *estimated* from that geometry at the density of water,
+flagged as estimates in an XML comment; an extra ``<segment>__axis`` link where a joint's axis
+misses its segment's frame (read back by :func:`icubkin.io.urdf.read_urdf`).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UrdfError
+from ..model.coupling import CoupledTree, Coupling
+from ..model.joint import JointType
+from ..model.segment import Segment
+from ..model.tree import FLOATING_BASE_JOINTS, Tree
+from .urdf import AXIS_SUFFIX, UrdfModel, _matrix_rpy
+
+__all__ = ["urdf_string", "save_urdf"]
+
+
+def _f(v: float) -> str:
+    v = float(v)
+    if v == 0.0:
+        return "0"
+    return repr(v)
+
+
+def _origin_xml(T: np.ndarray) -> str:
+    r, p, y = _matrix_rpy(T[:3, :3])
+    xyz = " ".join(_f(v) for v in T[:3, 3])
+    return f'<origin xyz="{xyz}" rpy="{_f(r)} {_f(p)} {_f(y)}"/>'
+
+
+def _esc(s: str) -> str:
+    from xml.sax.saxutils import quoteattr
+
+    return quoteattr(str(s))
+
+
+def _bone_frame(v: np.ndarray) -> np.ndarray:
+    """A frame at the middle of bone ``v`` (from the link origin) whose z axis runs along it."""
+    L = float(np.linalg.norm(v))
+    z = v / L
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, y, z])
+    T[:3, 3] = v / 2
+    return T
+
+
+def _shapes_inertia(shapes, density: float):
+    """Mass [kg], centre of mass (3,) and inertia (3, 3) about it of solid shapes, overlaps ignored."""
+    parts = []
+    for kind, size, T in shapes:
+        if kind == "sphere":
+            r = size[0]
+            m = density * 4.0 / 3.0 * math.pi * r ** 3
+            I = np.eye(3) * 0.4 * m * r * r
+        elif kind == "cylinder":
+            r, h = size
+            m = density * math.pi * r * r * h
+            I = np.diag([m * (3 * r * r + h * h) / 12.0] * 2 + [0.5 * m * r * r])
+        else:
+            a, b, c = size
+            m = density * a * b * c
+            I = np.diag([m * (b * b + c * c), m * (a * a + c * c), m * (a * a + b * b)]) / 12.0
+        R = T[:3, :3]
+        parts.append((m, T[:3, 3], R @ I @ R.T))
+    M = sum(p[0] for p in parts)
+    com = sum(p[0] * p[1] for p in parts) / M
+    I = np.zeros((3, 3))
+    for m, c, Ic in parts:
+        d = c - com
+        I += Ic + m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+    return M, com, I
+
+
+def _exported_segments(tree: Tree) -> list[Segment]:
+    segs = list(tree.segments)
+    return segs[len(FLOATING_BASE_JOINTS):] if tree.floating_base else segs
+
+
+def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, coupling: Coupling | None = None,
+                bone_radius: float | None = None, density: float = 1000.0,
+                effort: float = 100.0, velocity: float = 10.0) -> str:
+    """The URDF text of a tree (see :func:`save_urdf`)."""
+    if isinstance(model, CoupledTree):
+        tree, coupling = model.tree, (model.coupling if coupling is None else coupling)
+    elif isinstance(model, UrdfModel):
+        tree, coupling = model.tree, (model.coupling if coupling is None else coupling)
+    elif isinstance(model, Tree):
+        tree = model
+    else:
+        raise UrdfError(f"save_urdf takes a Tree or a CoupledTree, got {type(model).__name__}")
+    if coupling is not None and coupling.joints != tree.joint_names:
+        raise UrdfError("the coupling does not belong to this tree (its joints differ)")
+    mimic = coupling.mimic_rows() if coupling is not None else {}
+    unexpressed = coupling.independent_rows() if coupling is not None else ()
+
+    segs = _exported_segments(tree)
+    root = tree.root
+    link_names = {root} | {s.name for s in segs}
+    used_joint_names: set[str] = set(tree.joint_names)
+
+    def fixed_joint_name(preferred: str) -> str:
+        """A unique name for a fixed joint (moving joints keep theirs; URDF names every joint)."""
+        n, k = preferred, 1
+        while n in used_joint_names:
+            n, k = f"{preferred}_{k}", k + 1
+        used_joint_names.add(n)
+        return n
+
+    # per link: the URDF frame of each of its child joints, to draw bones to
+    joints_xml: list[str] = []
+    child_origins: dict[str, list[np.ndarray]] = {n: [] for n in link_names}
+    extra_links: list[str] = []
+    for s in segs:
+        parent = tree.parent_of(s.name)
+        if tree.floating_base and parent == tree.base_name:
+            parent = root
+        j = s.joint
+        P = s.pose(0.0)
+        if j.type == JointType.FIXED:
+            jn = fixed_joint_name(j.name or f"{s.name}_joint")
+            joints_xml.append(f'  <joint name={_esc(jn)} type="fixed">\n    {_origin_xml(s.f_tip)}\n'
+                              f'    <parent link={_esc(parent)}/>\n    <child link={_esc(s.name)}/>\n  </joint>')
+            child_origins[parent].append(s.f_tip[:3, 3])
+            continue
+        a = np.asarray(j.axis)
+        lo, up = j.lower, j.upper
+        if j.type == JointType.REVOLUTE:
+            kind = "continuous" if (lo == -math.inf and up == math.inf) else "revolute"
+        else:
+            kind = "prismatic"
+        if kind != "continuous" and not (math.isfinite(lo) and math.isfinite(up)):
+            raise UrdfError(f"joint {j.name!r} has limits [{lo}, {up}]; URDF cannot write an unlimited "
+                            f"{'prismatic joint' if kind == 'prismatic' else 'side of a revolute joint'}")
+        limit = "" if kind == "continuous" else \
+            f'\n    <limit lower="{_f(lo)}" upper="{_f(up)}" effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
+        if j.name in mimic:
+            m, k, c = mimic[j.name]
+            limit += f'\n    <mimic joint={_esc(m)} multiplier="{_f(k)}" offset="{_f(c)}"/>'
+        on_axis = True
+        if j.type == JointType.REVOLUTE:
+            o = np.asarray(j.origin)
+            d = P[:3, 3] - o
+            off = d - np.dot(d, a) * a
+            on_axis = float(np.linalg.norm(off)) <= 1e-12 * max(1.0, float(np.linalg.norm(P[:3, 3])))
+        if on_axis:
+            J = P
+            child = s.name
+        else:
+            J = np.eye(4)
+            J[:3, :3] = P[:3, :3]
+            J[:3, 3] = j.origin
+            child = s.name + AXIS_SUFFIX
+            if child in link_names:
+                raise UrdfError(f"cannot write the axis link {child!r}: a segment has that name")
+            extra_links.append(child)
+            child_origins[child] = []
+        axis_u = P[:3, :3].T @ a
+        joints_xml.append(f'  <joint name={_esc(j.name)} type="{kind}">\n    {_origin_xml(J)}\n'
+                          f'    <axis xyz="{" ".join(_f(v) for v in axis_u)}"/>\n'
+                          f'    <parent link={_esc(parent)}/>\n    <child link={_esc(child)}/>{limit}\n  </joint>')
+        child_origins[parent].append(J[:3, 3])
+        if not on_axis:
+            X = np.eye(4)
+            X[:3, 3] = P[:3, :3].T @ (P[:3, 3] - np.asarray(j.origin))
+            fn = fixed_joint_name(f"{s.name}{AXIS_SUFFIX}_fixed")
+            joints_xml.append(f'  <joint name={_esc(fn)} type="fixed">\n    {_origin_xml(X)}\n'
+                              f'    <parent link={_esc(child)}/>\n    <child link={_esc(s.name)}/>\n  </joint>')
+            child_origins[child].append(X[:3, 3])
+
+    # geometry sizes from the robot's scale
+    bones = [float(np.linalg.norm(v)) for vs in child_origins.values() for v in vs]
+    bones = [b for b in bones if b > 1e-6]
+    if bone_radius is None:
+        bone_radius = min(0.03, max(0.002, 0.1 * float(np.median(bones)))) if bones else 0.01
+    r = float(bone_radius)
+
+    def link_xml(lname: str, with_inertial: bool) -> str:
+        if not geometry:
+            return f"  <link name={_esc(lname)}/>"
+        shapes = [("sphere", (r,), np.eye(4))]
+        for v in child_origins.get(lname, []):
+            L = float(np.linalg.norm(v))
+            if L > 2 * r:
+                shapes.append(("cylinder", (0.7 * r, L), _bone_frame(v)))
+        if not child_origins.get(lname) and lname != root:
+            shapes.append(("box", (2.4 * r, 2.4 * r, 2.4 * r), np.eye(4)))
+        body = []
+        for role in ("visual", "collision"):
+            for kind, size, T in shapes:
+                if kind == "sphere":
+                    g = f'<sphere radius="{_f(size[0])}"/>'
+                elif kind == "cylinder":
+                    g = f'<cylinder radius="{_f(size[0])}" length="{_f(size[1])}"/>'
+                else:
+                    g = f'<box size="{" ".join(_f(v) for v in size)}"/>'
+                mat = '\n      <material name="icubkin_grey"/>' if role == "visual" else ""
+                body.append(f"    <{role}>\n      {_origin_xml(T)}\n      <geometry>{g}</geometry>{mat}\n    </{role}>")
+        if with_inertial:
+            m, com, I = _shapes_inertia(shapes, density)
+            body.insert(0, f'    <inertial>\n      <origin xyz="{" ".join(_f(v) for v in com)}" rpy="0 0 0"/>\n'
+                           f'      <mass value="{_f(m)}"/>\n'
+                           f'      <inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" '
+                           f'iyy="{_f(I[1, 1])}" iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/>\n    </inertial>')
+        return f"  <link name={_esc(lname)}>\n" + "\n".join(body) + "\n  </link>"
+
+    out = ['<?xml version="1.0"?>',
+           "<!-- Written by icubkin (kinematics). Joint origins, axes and limits are the model's. -->"]
+    if geometry:
+        out.append(f"<!-- Geometry is schematic (spheres at link frames, cylinders of radius {r:.4g} m to the child "
+                   f"joints, boxes on end links). INERTIALS ARE ESTIMATES: uniform density {density:g} kg/m^3 over "
+                   f"those shapes, not the robot's masses. -->")
+    out.append(f"<!-- <limit> effort and velocity are placeholders ({effort:g}, {velocity:g}): icubkin models no "
+               f"dynamics. -->")
+    if any(s.name + AXIS_SUFFIX in extra_links for s in segs):
+        out.append(f"<!-- Links ending in '{AXIS_SUFFIX}' carry a joint whose axis misses the frame of the link "
+                   f"after them (DH frames); icubkin folds each pair back into one segment on import. -->")
+    if unexpressed:
+        out.append("<!-- COUPLING NOT EXPRESSIBLE AS <mimic>: q_full = A q_act + b with actuated coordinates "
+                   + ", ".join(coupling.actuated) + "; rows "
+                   + "; ".join(f"{n} = " + " + ".join(f"{coupling.A[i, k]:g}*{coupling.actuated[k]}"
+                                                       for k in np.flatnonzero(coupling.A[i]))
+                               + (f" + {coupling.b[i]:g}" if coupling.b[i] else "")
+                               for i, n in enumerate(coupling.joints) if n in unexpressed)
+                   + ". These joints are written as independent joints. -->")
+    if tree.floating_base:
+        out.append("<!-- The tree has a floating base: link 'world' and a floating joint. -->")
+    out.append(f"<robot name={_esc(name)}>")
+    if geometry:
+        out.append('  <material name="icubkin_grey">\n    <color rgba="0.7 0.7 0.72 1"/>\n  </material>')
+    if tree.floating_base:
+        world = "world" if "world" not in link_names else "world_frame"
+        fname = "floating_base_joint"
+        out.append(f"  <link name={_esc(world)}/>")
+        out.append(f'  <joint name={_esc(fname)} type="floating">\n    <parent link={_esc(world)}/>\n'
+                   f"    <child link={_esc(root)}/>\n  </joint>")
+    out.append(link_xml(root, with_inertial=tree.floating_base))
+    joint_iter = iter(joints_xml)
+    for s in segs:
+        if s.name + AXIS_SUFFIX in extra_links:
+            out.append(f"  <link name={_esc(s.name + AXIS_SUFFIX)}/>")
+            out.append(next(joint_iter))
+            out.append(next(joint_iter))
+        else:
+            out.append(next(joint_iter))
+        out.append(link_xml(s.name, with_inertial=True))
+    out.append("</robot>\n")
+    return "\n".join(out)
+
+
+def save_urdf(model, path, **options) -> str:
+    """Write a tree (or a :class:`CoupledTree`) as URDF to ``path``; returns the text.
+
+    Options (keywords): ``name`` (robot name), ``geometry`` (default True),
+    ``coupling`` (mimic rows where expressible; others are noted in a comment),
+    ``bone_radius`` [m] (default: a tenth of the median bone), ``density`` [kg/m^3]
+    for the estimated inertials, ``effort``/``velocity`` placeholders of ``<limit>``.
+    Unlimited revolute joints are written as continuous; an unlimited prismatic
+    joint (or one unlimited side of a revolute joint) raises :class:`UrdfError`.
+    """
+    text = urdf_string(model, **options)
+    Path(path).write_text(text, encoding="utf-8")
+    return text
