@@ -29,11 +29,15 @@ class IKResult:
         q: (..., n) the best configuration found [rad, m] (finite, always).
         success: (...) True when both errors are within tolerance (and q within
             the limits for solvers that enforce them).
-        pos_error: (...) distance from the reached tip to the target [m].
+        pos_error: (...) distance from the reached tip to the target [m] (the default
+            method measures it on the weighted axes only, e.g. 0 weight ignores that
+            coordinate; with several tips, the worst tip's).
         rot_error: (...) angle of the rotation between the reached and the target
-            orientation [rad].
+            orientation [rad] (the default method: the rotation vector's norm on the
+            weighted axes; 0 for a position-only task).
         iterations: (...) iterations used (summed over restarts).
-        reason: (...) :class:`IKReason` values, as strings.
+        reason: (...) :class:`IKReason` values, as strings. ``TIME_BUDGET`` is reserved:
+            the solvers have iteration budgets, not wall-clock ones.
     """
 
     q: np.ndarray
