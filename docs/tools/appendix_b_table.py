@@ -30,6 +30,7 @@ import numpy as np
 import icubkin
 from icubkin import spatial
 from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame, tables
+from icubkin.robots.icub.webots import PARENTS
 
 DOCS = Path(__file__).resolve().parents[1]
 W = FRAME_ROTATIONS[IcubFrame.WEBOTS]  # symmetric and W @ W = I: p_seed = W p_webots, p_webots = W p_seed
@@ -44,22 +45,8 @@ GROUPS = (
 )
 
 #: The joint each Appendix B translation is measured from (the seed: "the translation with respect to the
-#: previous joint"; the shoulder and neck pitch hang on torso yaw, the eye versions on eyes tilt, the legs on
-#: the origin, like the torso pitch).
-PREVIOUS = {
-    "torso_pitch": None, "torso_roll": "torso_pitch", "torso_yaw": "torso_roll",
-    "r_hip_pitch": None, "l_hip_pitch": None,
-    "neck_pitch": "torso_yaw", "neck_roll": "neck_pitch", "neck_yaw": "neck_roll", "eyes_tilt": "neck_yaw",
-    "r_eye_version": "eyes_tilt", "r_eye_vergence": "r_eye_version",
-    "l_eye_version": "eyes_tilt", "l_eye_vergence": "l_eye_version",
-}
-for _side in ("r", "l"):
-    _arm = ["torso_yaw"] + [f"{_side}_{j}" for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow",
-                                                     "wrist_prosup", "wrist_pitch", "wrist_yaw")]
-    _leg = [f"{_side}_{j}" for j in ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")]
-    for _chain in (_arm, _leg):
-        for _a, _b in zip(_chain, _chain[1:]):
-            PREVIOUS[_b] = _a
+#: previous joint"): the Webots model's servo tree, defined once in icubkin.robots.icub.webots.
+PREVIOUS = PARENTS
 
 #: Serial chains from the root used for the end-effector error of a model built from Appendix B.
 TIP_CHAINS = {
