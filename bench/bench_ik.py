@@ -449,12 +449,7 @@ def ik_first_calls() -> tuple[dict[str, float], object, dict]:
     Returns (times, robot, arms).
     """
     times: dict[str, float] = {}
-
-    def clock(key, fn):
-        t0 = time.perf_counter()
-        out = fn()
-        times[key] = time.perf_counter() - t0
-        return out
+    clock = bk.stopwatch(times)
 
     icubkin = clock("import icubkin", lambda: __import__("icubkin"))
     robot = clock("icubkin.icub()", icubkin.icub)

@@ -511,6 +511,18 @@ def run_groups(groups: list[Group]) -> list[dict]:
 # ============================================================================================
 # first calls
 # ============================================================================================
+def stopwatch(times: dict[str, float]):
+    """``clock(key, fn)``: run ``fn``, record its wall time [s] in ``times[key]``, return its result."""
+
+    def clock(key, fn):
+        t0 = time.perf_counter()
+        out = fn()
+        times[key] = time.perf_counter() - t0
+        return out
+
+    return clock
+
+
 def first_calls(n_batch: int) -> tuple[dict[str, float], object, object]:
     """Wall time [s] of the first call of each entry point in this process (JIT compile or cache load).
 
@@ -518,12 +530,7 @@ def first_calls(n_batch: int) -> tuple[dict[str, float], object, object]:
     Returns (times, robot, arm).
     """
     times: dict[str, float] = {}
-
-    def clock(key, fn):
-        t0 = time.perf_counter()
-        out = fn()
-        times[key] = time.perf_counter() - t0
-        return out
+    clock = stopwatch(times)
 
     icubkin = clock("import icubkin", lambda: __import__("icubkin"))
     robot = clock("icubkin.icub() (its builder runs tree.fk: fk_path)", icubkin.icub)
