@@ -7,7 +7,8 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import DuplicateNameError, NonFiniteError, UnknownNameError
+from .. import options
+from ..errors import DuplicateNameError, JointLimitError, NonFiniteError, ShapeError, UnknownNameError
 from .joint import Joint
 from .segment import Segment
 
@@ -59,6 +60,8 @@ def q_from_mapping(values: Mapping[str, float], names: Sequence[str], default: f
 
 def sample_within(lower: np.ndarray, upper: np.ndarray, n: int | None, seed) -> np.ndarray:
     """Uniform random q within the limits ((n, dof) or (dof,)); unlimited joints take [-pi, pi]."""
+    if n is not None:
+        n = options.count(n, "the number of samples")
     rng = np.random.default_rng(seed)
     lo = np.where(np.isfinite(lower), lower, -np.pi)
     up = np.where(np.isfinite(upper), upper, np.pi)
@@ -120,6 +123,60 @@ class JointSet:
     def q_from_dict(self, values, default=0.0) -> np.ndarray:
         """q (nq,) from ``{joint name: value}``; the others take ``default``."""
         return q_from_mapping(values, self.joint_names, default)
+
+    def columns(self, names: Sequence[str]) -> np.ndarray:
+        """Indices (k,) into ``q`` of the joints ``names`` (e.g. a chain's ``joint_names`` in a tree)."""
+        index = self._q_index
+        out = np.empty(len(names), dtype=np.int64)
+        for k, name in enumerate(names):
+            if name not in index:
+                raise UnknownNameError(name, self.joint_names, "joint")
+            out[k] = index[name]
+        return out
+
+    @cached_property
+    def _q_index(self) -> dict[str, int]:
+        return {n: i for i, n in enumerate(self.joint_names)}
+
+    def embed(self, q_part, names: Sequence[str], q=None) -> np.ndarray:
+        """This model's q (..., nq) with the joints ``names`` set from ``q_part`` (..., len(names)).
+
+        The other joints come from ``q`` (nq,) or (..., nq), by default ``clip(neutral())``. This is
+        the chain-to-tree map: ``tree.embed(q_chain, chain.joint_names)``.
+        """
+        cols = self.columns(names)
+        part = np.asarray(q_part, dtype=np.float64)
+        if part.shape[-1:] != (len(cols),):
+            raise ShapeError(f"q_part must have shape (..., {len(cols)}) for joints {', '.join(names)}; "
+                             f"got {part.shape}")
+        base = self.clip(self.neutral()) if q is None else np.asarray(q, dtype=np.float64)
+        if base.shape[-1:] != (self.nq,):
+            raise ShapeError(f"q must have shape (..., {self.nq}), got {base.shape}")
+        out = np.array(np.broadcast_to(base, np.broadcast_shapes(base.shape[:-1], part.shape[:-1]) + (self.nq,)))
+        out[..., cols] = part
+        return out
+
+    def take(self, q, names: Sequence[str]) -> np.ndarray:
+        """The values (..., len(names)) of the joints ``names`` in this model's q (..., nq)."""
+        q = np.asarray(q, dtype=np.float64)
+        if q.shape[-1:] != (self.nq,):
+            raise ShapeError(f"q must have shape (..., {self.nq}), got {q.shape}")
+        return q[..., self.columns(names)]
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (nq,): every joint at 0 (which may lie outside a joint's limits)."""
+        return np.zeros(self.nq)
+
+    def clip(self, q) -> np.ndarray:
+        """``q`` (..., nq) clipped into the joint limits; ``clip(neutral())`` is the default start of IK."""
+        return np.minimum(np.maximum(np.asarray(q, dtype=np.float64), self.lower), self.upper)
+
+    def check_limits(self, q, tol: float = 0.0) -> None:
+        """Raise :class:`~icubkin.errors.JointLimitError` for the first joint of ``q`` (nq,) outside its limits."""
+        q = np.asarray(q, dtype=np.float64)
+        for name, v, lo, up in zip(self.joint_names, q.tolist(), self.lower.tolist(), self.upper.tolist()):
+            if not lo - tol <= v <= up + tol:
+                raise JointLimitError(name, v, lo, up)
 
     def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
         """Uniform random configurations within the limits, (n, nq) or (nq,); unlimited joints in [-pi, pi]."""
