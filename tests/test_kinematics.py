@@ -5,7 +5,7 @@ import pytest
 
 import icubkin
 from icubkin import spatial
-from icubkin.errors import NonFiniteError, ShapeError
+from icubkin.errors import DTypeError, NonFiniteError, ShapeError
 from icubkin.kernels import reference
 
 TIPS = ["r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye"]
@@ -28,13 +28,13 @@ def numeric_jacobian(fk, q, h=1e-6):
 @pytest.mark.parametrize("tip", TIPS)
 def test_kernels_match_numpy_twins(robot, tip):
     Q = robot.sample_q(20, seed=1)
-    model = robot._tip_model(tip)
+    model = icubkin.compile(robot).path(tip)
     for q in Q:
         np.testing.assert_allclose(robot.fk(q, tip), reference.fk_path(model.ints, model.geo, q), atol=1e-13)
         np.testing.assert_allclose(
             robot.jacobian(q, tip), reference.jacobian_path(model.ints, model.geo, q, robot.nq), atol=1e-13
         )
-    all_model = robot.compiled
+    all_model = icubkin.compile(robot)
     np.testing.assert_allclose(robot.fk_all(Q[0]), reference.fk_all(all_model.ints, all_model.geo, Q[0]), atol=1e-13)
 
 
@@ -125,12 +125,16 @@ def test_wrong_shapes_name_the_joints(robot, bad):
 
 
 def test_non_numbers_are_refused(robot):
-    with pytest.raises(ShapeError, match="array of numbers"):
+    with pytest.raises(DTypeError, match="real numbers, got an array of <U3"):
         robot.chain("r_hand").fk("abc")
-    with pytest.raises(ShapeError, match="array of numbers"):
+    with pytest.raises(ShapeError, match="rectangular array of numbers"):
         robot.fk([[0.0] * robot.nq, [0.0]], "r_hand")  # ragged
-    with pytest.raises(NonFiniteError):  # numpy reads None as NaN
+    with pytest.raises(DTypeError, match="holds None"):  # numpy would read None as NaN: say what it is
         robot.fk([None] * robot.nq, "r_hand")
+    with pytest.raises(DTypeError, match="complex"):  # numpy would drop the imaginary part with a warning
+        robot.chain("r_hand").jacobian(np.zeros(10, dtype=complex))
+    with pytest.raises(DTypeError, match="complex"):
+        robot.chain("r_hand").ik(np.eye(4, dtype=complex))
 
 
 @pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf])
@@ -194,7 +198,7 @@ def test_direct_kernel_calls_match_the_dispatcher_and_respect_layout(robot):
     q = chain.sample_q(seed=12)
     J_api = chain.jacobian(q)
     J_kernel = np.empty((6, 10))
-    assert jacobian_only(chain.compiled_tip.kernel_ints, chain.compiled_tip.kernel_geo, q, J_kernel)
+    assert jacobian_only(chain.model.path().kernel_ints, chain.model.path().kernel_geo, q, J_kernel)
     np.testing.assert_array_equal(J_api, J_kernel)
     strided = np.zeros(20)
     strided[::2] = q

@@ -4,10 +4,17 @@ Units are SI throughout (metres, radians). Poses are 4x4 homogeneous
 matrices; ``q`` has shape ``(..., n)``; Jacobians ``(..., 6, n)`` with rows
 (vx, vy, vz, wx, wy, wz), reference point at the tip, expressed in the base
 frame of the chain or tree.
+
+Layers (data flows one way; docs/design.md): descriptions (``Chain``, ``Tree``) compile into a
+:class:`Model`; free functions evaluate and solve over it (:mod:`icubkin.kinematics`,
+:mod:`icubkin.ik`); ``chain.fk(q)`` and friends are a thin view over those functions, wired here.
 """
 
+from . import ik as _ik  # the subpackage (icubkin.ik.ik is its entry point; no top-level ik() shadows it)
+from . import kinematics as _kinematics
 from . import spatial
 from .errors import (
+    DTypeError,
     DuplicateNameError,
     IcubkinError,
     InvalidFrameError,
@@ -16,18 +23,37 @@ from .errors import (
     NonFiniteError,
     ShapeError,
     UnknownNameError,
+    UrdfError,
 )
-from .errors import UrdfError
+from .ik import IKMethod, IKReason, IKResult, VelocityMethod
 from .io.urdf import load_urdf, read_urdf, save_urdf
+from .kinematics import Data, fk, fk_all, jacobian
+from .model import Chain, DHConvention, DHRow, Joint, JointType, Model, Segment, Tree, compile
 from .model.coupling import CoupledTree, Coupling
-from .model import Chain, DHConvention, DHRow, Joint, JointType, Segment, Tree
+from .model.view import register as _register
 from .robots.icub import icub
+
+
+class _Evaluation:
+    """The free functions behind the friendly views (``model/view.py`` says why they are wired here)."""
+
+    fk = staticmethod(_kinematics.fk)
+    fk_all = staticmethod(_kinematics.fk_all)
+    jacobian = staticmethod(_kinematics.jacobian)
+    bound = staticmethod(_kinematics.bound)
+    ik = staticmethod(_ik.ik)
+    ik_velocity = staticmethod(_ik.ik_velocity)
+
+
+_register(_Evaluation())
 
 __version__ = "0.1.0"
 
 __all__ = [
     "icub", "Chain", "Tree", "Segment", "Joint", "JointType", "DHRow", "DHConvention", "spatial",
-    "IcubkinError", "ShapeError", "NonFiniteError", "InvalidFrameError", "UnknownNameError",
-    "DuplicateNameError", "JointLimitError", "ModelError", "__version__",
-    "load_urdf", "read_urdf", "save_urdf", "Coupling", "CoupledTree", "UrdfError",
+    "compile", "Model", "Data", "fk", "fk_all", "jacobian",
+    "IKResult", "IKMethod", "IKReason", "VelocityMethod",
+    "IcubkinError", "ShapeError", "DTypeError", "NonFiniteError", "InvalidFrameError", "UnknownNameError",
+    "DuplicateNameError", "JointLimitError", "ModelError", "UrdfError", "__version__",
+    "load_urdf", "read_urdf", "save_urdf", "Coupling", "CoupledTree",
 ]

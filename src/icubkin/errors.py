@@ -14,6 +14,7 @@ from collections.abc import Iterable
 __all__ = [
     "IcubkinError",
     "ShapeError",
+    "DTypeError",
     "NonFiniteError",
     "InvalidFrameError",
     "UnknownNameError",
@@ -31,6 +32,10 @@ class IcubkinError(Exception):
 
 class ShapeError(IcubkinError, ValueError):
     """An array has the wrong shape (the message names the expected one)."""
+
+
+class DTypeError(IcubkinError, TypeError):
+    """An array of the wrong kind of values: complex, strings, or objects such as ``None``."""
 
 
 class NonFiniteError(IcubkinError, ValueError):

@@ -13,9 +13,13 @@ import numbers
 from enum import Enum
 from typing import TypeVar
 
-from .errors import ModelError, UnknownNameError
+import numpy as np
 
-__all__ = ["choice", "positive", "non_negative", "count", "seed_value"]
+from .errors import DTypeError, ModelError, ShapeError, UnknownNameError
+
+_REAL_KINDS = "fiub"  # float, signed and unsigned int, bool: converted to float64 exactly (bool as 0/1)
+
+__all__ = ["choice", "positive", "non_negative", "count", "seed_value", "real_array"]
 
 E = TypeVar("E", bound=Enum)
 
@@ -68,3 +72,29 @@ def seed_value(x, what: str = "seed") -> int:
     if v >= 2**63:
         raise ModelError(f"{what} must be < 2**63, got {v}")
     return v
+
+
+def real_array(q, what: str = "q") -> np.ndarray:
+    """``q`` as a float64 array (no copy when it already is one).
+
+    Real numbers only: a complex array, strings, or objects that are not real numbers (``None``,
+    which numpy would turn into NaN silently) raise :class:`~icubkin.errors.DTypeError`; a ragged
+    nesting raises :class:`~icubkin.errors.ShapeError`.
+    """
+    if q.__class__ is np.ndarray and q.dtype.kind in _REAL_KINDS:
+        return np.asarray(q, dtype=np.float64)
+    try:
+        a = np.asarray(q)
+    except ValueError as exc:  # ragged nesting
+        raise ShapeError(f"{what} must be a rectangular array of numbers: {exc}") from None
+    kind = a.dtype.kind
+    if kind in _REAL_KINDS:
+        return np.asarray(a, dtype=np.float64)
+    if kind == "c":
+        raise DTypeError(f"{what} is complex ({a.dtype}); joint values and poses are real numbers")
+    if kind == "O":
+        for v in a.ravel().tolist():
+            if isinstance(v, bool) or not isinstance(v, numbers.Real):
+                raise DTypeError(f"{what} holds {v!r} ({type(v).__name__}); expected real numbers")
+        return np.asarray(a, dtype=np.float64)
+    raise DTypeError(f"{what} must hold real numbers, got an array of {a.dtype}")

@@ -14,10 +14,14 @@ Conversions to and from RPY, quaternions and axis-angle go through scipy's
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 from scipy.spatial.transform import Rotation
 
 from .errors import InvalidFrameError, NonFiniteError, ShapeError
+from .options import real_array
 
 __all__ = [
     "frame",
@@ -245,12 +249,7 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
         InvalidFrameError: ``R^T R`` differs from identity by more than ``tol``,
             ``det R`` is not +1, or the last row is not (0, 0, 0, 1).
     """
-    from .kernels.checks import frame_defects
-
-    try:
-        T = np.asarray(T, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{name} must be an array of numbers: {exc}") from None
+    T = real_array(T, name)
     _trailing(T, (4, 4), name)
     finite, orth, det_min, row = frame_defects(np.ascontiguousarray(T.reshape(-1, 4, 4)))
     if not finite:
@@ -262,3 +261,27 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
     if row > tol:
         raise InvalidFrameError(f"{name}: last row must be (0, 0, 0, 1)")
     return T
+
+
+# numpy's equivalent of this check costs more than a whole IK solve on one target
+@njit(cache=True)
+def frame_defects(T):
+    """For frames ``T`` (B, 4, 4): (all finite, max |R^T R - I|, min det R, max last-row error)."""
+    orth = 0.0
+    det_min = np.inf
+    row = 0.0
+    for b in range(T.shape[0]):
+        for i in range(4):
+            for j in range(4):
+                if not math.isfinite(T[b, i, j]):
+                    return False, np.inf, 0.0, np.inf
+        for i in range(3):
+            for j in range(3):
+                v = T[b, 0, i] * T[b, 0, j] + T[b, 1, i] * T[b, 1, j] + T[b, 2, i] * T[b, 2, j]
+                orth = max(orth, abs(v - (1.0 if i == j else 0.0)))
+        d = (T[b, 0, 0] * (T[b, 1, 1] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 1])
+             - T[b, 0, 1] * (T[b, 1, 0] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 0])
+             + T[b, 0, 2] * (T[b, 1, 0] * T[b, 2, 1] - T[b, 1, 1] * T[b, 2, 0]))
+        det_min = min(det_min, d)
+        row = max(row, abs(T[b, 3, 0]), abs(T[b, 3, 1]), abs(T[b, 3, 2]), abs(T[b, 3, 3] - 1.0))
+    return True, orth, det_min, row

@@ -1,6 +1,13 @@
-"""Inverse kinematics: velocity (pinv, KDL's wdls, the seed's dls) and position (default, KDL's NR, NR_JL, LMA)."""
+"""Inverse kinematics over a compiled model: position (default, KDL's NR, NR_JL, LMA) and velocity.
 
+``ik(model, targets, q0, ...)`` and ``ik_velocity(model, q, twist, ...)`` are the entry points
+(:mod:`icubkin.ik.api` holds the options vocabulary); :mod:`icubkin.ik.weights` says what a joint
+or task weight means, once for every method.
+"""
+
+from .api import IKMethod, VelocityMethod, ik, ik_velocity
 from .result import IKReason, IKResult, pose_errors
-from .solve import IKMethod, chain_ik, tree_ik
+from .velocity import VelocityInfo, solve_velocity
 
-__all__ = ["IKResult", "IKReason", "IKMethod", "pose_errors", "chain_ik", "tree_ik"]
+__all__ = ["ik", "ik_velocity", "IKMethod", "VelocityMethod", "IKResult", "IKReason", "VelocityInfo",
+           "solve_velocity", "pose_errors"]

@@ -59,10 +59,11 @@ import math
 
 import numpy as np
 
-from .. import spatial
+from .. import options, spatial
 from ..errors import ModelError, NonFiniteError, ShapeError
 from .result import IKReason, IKResult, pose_errors
 from .velocity import solve_velocity
+from .views import chain_view
 
 __all__ = [
     "kdl_nr", "kdl_nr_jl", "kdl_lma", "kdl_diff", "kdl_rot",
@@ -178,6 +179,7 @@ def kdl_diff(T1, T2) -> np.ndarray:
 
 # --- input handling ------------------------------------------------------------------------------
 def _inputs(chain, target, q0):
+    chain = chain_view(chain)
     T = spatial.check_frame(target, "target")
     batch = T.shape[:-2]
     n = chain.nq
@@ -190,20 +192,15 @@ def _inputs(chain, target, q0):
         q = np.broadcast_to(q, batch + (n,))
     except ValueError:
         raise ShapeError(f"q0 {q.shape} does not broadcast against the targets' batch {batch}") from None
-    return T.reshape(-1, 4, 4), q.reshape(-1, n), batch
+    return chain, T.reshape(-1, 4, 4), q.reshape(-1, n), batch
 
 
 def _positive(x, what: str) -> float:
-    v = float(x)
-    if not np.isfinite(v) or v <= 0:
-        raise ModelError(f"{what} must be a positive number, got {x!r}")
-    return v
+    return options.positive(x, what)
 
 
 def _maxiter(x) -> int:
-    if isinstance(x, bool) or int(x) != x or int(x) < 0:
-        raise ModelError(f"maxiter must be a non-negative integer, got {x!r}")
-    return int(x)
+    return options.count(x, "maxiter")
 
 
 def _velocity(velocity) -> dict:
@@ -222,9 +219,22 @@ def _check_velocity(chain, opts) -> None:
     solve_velocity(np.zeros((6, n)), np.zeros(6), q=np.zeros(n), **opts)
 
 
-def _converged(dt, eps: float) -> bool:
-    """KDL's ``Equal(delta_twist, Twist::Zero(), eps)``: every component in (-eps, eps)."""
-    return all(-eps < c < eps for c in dt)
+def _converged(dt, eps: tuple[float, float]) -> bool:
+    """KDL's ``Equal(delta_twist, Twist::Zero(), eps)``: every component in (-eps, eps).
+
+    ``eps = (linear, angular)``: KDL has one ``eps`` for both, which equal values reproduce.
+    """
+    ep, er = eps
+    return -ep < dt[0] < ep and -ep < dt[1] < ep and -ep < dt[2] < ep and all(-er < c < er for c in dt[3:6])
+
+
+def _eps_pair(eps) -> tuple[float, float]:
+    if isinstance(eps, tuple):
+        if len(eps) != 2:
+            raise ModelError(f"eps must be a number or (linear, angular), got {eps!r}")
+        return _positive(eps[0], "eps (linear)"), _positive(eps[1], "eps (angular)")
+    e = _positive(eps, "eps")
+    return e, e
 
 
 def _result(chain, targets, qs, codes, iters, success, reasons, batch, return_code):
@@ -261,7 +271,7 @@ def _nr_one(chain, target, q0, maxiter, eps, opts):
     return q, (E_DEGRADED if degraded else E_MAX_ITERATIONS_EXCEEDED), maxiter, False
 
 
-def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float = 1e-6, velocity=None, return_code: bool = False):
+def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float | tuple[float, float] = 1e-6, velocity=None, return_code: bool = False):
     """KDL 1.5's ``ChainIkSolverPos_NR::CartToJnt``: Newton-Raphson without joint limits.
 
     Each iteration (``numiter = 1 .. maxiter``): ``dt = diff(fk(q), target)``;
@@ -273,11 +283,11 @@ def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float = 1e-6, velocity
     solve was singular).
 
     Args:
-        chain: an :class:`icubkin.Chain` with n joints.
+        chain: an :class:`icubkin.Chain` with n joints, or its compiled model.
         target: (..., 4, 4) tip pose in the chain's base frame [m].
         q0: (n,) or (..., n) initial configuration [rad].
         maxiter: KDL's ``maxiter`` (100).
-        eps: KDL's ``eps`` on each twist component [m, rad] (1e-6).
+        eps: KDL's ``eps`` on each twist component [m, rad] (1e-6), or a pair (linear [m], angular [rad]).
         velocity: options of :func:`icubkin.ik.velocity.solve_velocity`
             (default ``dict(method="pinv", eps=1e-5)``, KDL's pinv solver).
         return_code: also return KDL's return code(s).
@@ -286,8 +296,8 @@ def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float = 1e-6, velocity
         :class:`IKResult` (``iterations`` = KDL's ``numiter``, the velocity
         solves done), or ``(IKResult, code)``.
     """
-    targets, Q0, batch = _inputs(chain, target, q0)
-    maxiter, eps, opts = _maxiter(maxiter), _positive(eps, "eps"), _velocity(velocity)
+    chain, targets, Q0, batch = _inputs(chain, target, q0)
+    maxiter, eps, opts = _maxiter(maxiter), _eps_pair(eps), _velocity(velocity)
     _check_velocity(chain, opts)
     qs, codes, iters, success, reasons = [], [], [], [], []
     for T, q0_ in zip(targets, Q0):
@@ -336,7 +346,8 @@ def _nr_jl_one(chain, target, q0, lo, up, maxiter, eps, opts):
     return q, (E_NOERROR if converged else E_MAX_ITERATIONS_EXCEEDED), i, converged
 
 
-def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100, eps: float = 1e-6, velocity=None,
+def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100,
+              eps: float | tuple[float, float] = 1e-6, velocity=None,
               return_code: bool = False):
     """KDL 1.5's ``ChainIkSolverPos_NR_JL::CartToJnt``: Newton-Raphson with clamping to joint limits.
 
@@ -351,7 +362,7 @@ def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100, 
     converged, since ``q`` is outside the limits).
 
     Args:
-        chain: an :class:`icubkin.Chain` with n joints.
+        chain: an :class:`icubkin.Chain` with n joints, or its compiled model.
         target: (..., 4, 4) tip pose in the chain's base frame [m].
         q0: (n,) or (..., n) initial configuration [rad].
         lower, upper: (n,) limits [rad]; default the chain's own. (KDL's
@@ -360,7 +371,8 @@ def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100, 
             every negative angle to about 0; pass ``lower=np.full(n,
             2.2250738585072014e-308), upper=np.full(n, np.inf)`` to reproduce
             that.)
-        maxiter, eps: KDL's (100, 1e-6 on each twist component [m, rad]).
+        maxiter, eps: KDL's (100, 1e-6 on each twist component [m, rad]); ``eps`` may be a pair
+            (linear [m], angular [rad]).
         velocity: options of :func:`icubkin.ik.velocity.solve_velocity`
             (default ``dict(method="pinv", eps=1e-5)``).
         return_code: also return KDL's return code(s).
@@ -369,9 +381,9 @@ def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100, 
         :class:`IKResult` (``iterations`` = steps taken, KDL's ``i``), or
         ``(IKResult, code)``.
     """
-    targets, Q0, batch = _inputs(chain, target, q0)
+    chain, targets, Q0, batch = _inputs(chain, target, q0)
     lo, up = _limits(chain, lower, upper)
-    maxiter, eps, opts = _maxiter(maxiter), _positive(eps, "eps"), _velocity(velocity)
+    maxiter, eps, opts = _maxiter(maxiter), _eps_pair(eps), _velocity(velocity)
     _check_velocity(chain, opts)
     qs, codes, iters, success, reasons = [], [], [], [], []
     for T, q0_ in zip(targets, Q0):
@@ -446,7 +458,7 @@ def kdl_lma(chain, target, q0, *, eps: float = 1e-5, maxiter: int = 500, eps_joi
     max(1/3, 1 - (2 rho - 1)^3)``, ``v = 2``; else ``lambda *= v``, ``v *= 2``.
 
     Args:
-        chain: an :class:`icubkin.Chain` with n joints.
+        chain: an :class:`icubkin.Chain` with n joints, or its compiled model.
         target: (..., 4, 4) tip pose in the chain's base frame [m].
         q0: (n,) or (..., n) initial configuration [rad].
         eps: tolerance on the weighted error norm (KDL's 1e-5). With the
@@ -465,7 +477,7 @@ def kdl_lma(chain, target, q0, *, eps: float = 1e-5, maxiter: int = 500, eps_joi
         already meets the target, ``maxiter`` at the limit), or
         ``(IKResult, code)``. ``STALLED`` for KDL's two "too small" codes.
     """
-    targets, Q0, batch = _inputs(chain, target, q0)
+    chain, targets, Q0, batch = _inputs(chain, target, q0)
     L = np.asarray(weights, dtype=np.float64)
     if L.shape != (6,):
         raise ShapeError(f"weights must have shape (6,), got {L.shape}")

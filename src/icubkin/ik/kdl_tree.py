@@ -24,11 +24,12 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from .. import spatial
+from .. import options, spatial
 from ..errors import ModelError, ShapeError, UnknownNameError
 from ..kinematics.inputs import as_float, non_finite_error
 from .kdl import kdl_diff
 from .result import IKReason, IKResult, pose_errors
+from .views import tree_view
 
 __all__ = ["tree_wdls_step", "kdl_tree_nr_jl"]
 
@@ -71,6 +72,7 @@ def kdl_tree_nr_jl(tree, targets: Mapping, q0=None, *, lower=None, upper=None, m
     Returns:
         :class:`IKResult` (unbatched); ``success`` is KDL's verdict (residual below eps).
     """
+    tree = tree_view(tree)
     if not isinstance(targets, Mapping) or not targets:
         raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
     tips = list(targets)
@@ -90,6 +92,8 @@ def kdl_tree_nr_jl(tree, targets: Mapping, q0=None, *, lower=None, upper=None, m
     up = np.asarray(tree.upper if upper is None else upper, dtype=np.float64)
     Wq = _weights(joint_weights, n, "joint_weights")
     Wy = _weights(task_weights, 6 * len(tips), "task_weights")
+    maxiter = options.count(maxiter, "maxiter")
+    eps = options.positive(eps, "eps")
     converged, k = False, 0
     while k < maxiter:
         k += 1

@@ -82,11 +82,13 @@ divisions are guarded.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import ModelError, NonFiniteError, ShapeError
+from ..options import real_array
 
 __all__ = ["METHODS", "VelocityInfo", "solve_velocity", "ik_velocity", "weight_matrix"]
 
@@ -126,8 +128,8 @@ def _finite(a: np.ndarray, what: str) -> np.ndarray:
 
 def _scalar(x, what: str, positive: bool = False) -> float:
     try:
-        v = float(x)
-    except (TypeError, ValueError):
+        v = float(real_array(x, what))
+    except TypeError:
         raise ShapeError(f"{what} must be a number, got {x!r}") from None
     if not np.isfinite(v):
         raise NonFiniteError(f"{what} must be finite, got {v}")
@@ -147,7 +149,10 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
     """
     if w is None:
         return np.eye(size)
-    W = np.asarray(w, dtype=np.float64)
+    if isinstance(w, Mapping):
+        raise ModelError(f"{what} as {{joint name: weight}} needs the joint names: pass a model to "
+                         f"icubkin.ik.ik_velocity (or chain.ik_velocity), or give {size} values")
+    W = real_array(w, what)
     if W.shape == (size,):
         _finite(W, what)
         if np.any(W < 0):
@@ -205,7 +210,7 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
         shapes, NaN/inf inputs, negative or non-symmetric weights, unknown method.
     """
     if method not in METHODS:
-        raise ModelError(f"unknown method {method!r}; expected one of {METHODS}")
+        raise ModelError(f"unknown velocity IK method {method!r}; expected one of {', '.join(METHODS)}")
     J = np.asarray(J, dtype=np.float64)
     if J.ndim < 2 or J.shape[-2] != 6:
         raise ShapeError(f"J must have shape (..., 6, n), got {J.shape}")
@@ -294,17 +299,5 @@ def _null_space_term(Vt, s, eps, Wq, q, qp, wn, alpha, batch, n):
     return np.where(active[..., None], step, 0.0)
 
 
-def ik_velocity(chain, q, twist, *, lam: float = 0.0, joint_weights=None, task_weights=None, method: str = "wdls",
-                q_preferred=None, null_weights=None, null_gain: float = 1.0, eps: float = 1e-5,
-                return_info: bool = False):
-    """Joint velocities (..., n) [rad/s] that give the chain's tip the twist (..., 6) at ``q`` (..., n).
-
-    The twist is in the chain's base frame with the tip as reference point
-    [m/s, rad/s]. KDL's ``ChainIkSolverVel_*::CartToJnt(q, v, qdot)``: the
-    Jacobian is taken at ``q`` and handed to :func:`solve_velocity`, which
-    documents every argument and the methods.
-    """
-    J = chain.jacobian(q)
-    return solve_velocity(J, twist, lam=lam, joint_weights=joint_weights, task_weights=task_weights, method=method,
-                          q=q, q_preferred=q_preferred, null_weights=null_weights, null_gain=null_gain, eps=eps,
-                          return_info=return_info)
+# the model-level entry point lives with the other IK entry points; this name is kept for existing callers
+from .api import ik_velocity  # noqa: E402

@@ -17,7 +17,11 @@ import math
 
 from numba import njit
 
-FIXED, REVOLUTE, PRISMATIC, REVOLUTE_Z, DH = 0, 1, 2, 3, 4
+from ..model.compiled import StepCode
+
+# module-level ints, which numba folds into the compiled code as constants; their one definition is StepCode
+FIXED, REVOLUTE, PRISMATIC = int(StepCode.FIXED), int(StepCode.REVOLUTE), int(StepCode.PRISMATIC)
+REVOLUTE_Z, DH = int(StepCode.REVOLUTE_Z), int(StepCode.DH)
 
 
 @njit(cache=True, inline="always")

@@ -2,8 +2,8 @@
 
 One problem = one or several tips (serial paths into one q vector, stacked as
 in the seed's section 4.2), each with a 4x4 target and six task weights, and
-a joint scale ``s`` (0 freezes a joint). Each iteration minimises
-``sum_t |W_t^(1/2) e_t|^2`` with ``e_t = (p*_t - p_t, log(R*_t R_t^T))`` (the
+a joint weight ``s`` per joint (0 freezes a joint; see :mod:`icubkin.ik.weights`). Each iteration
+minimises ``sum_t |W_t e_t|^2`` (``W_t`` the tip's six task weights) with ``e_t = (p*_t - p_t, log(R*_t R_t^T))`` (the
 twist to the target, in the base frame), by the damped step
 
     (J^T W J + lambda I) dz = J^T W e,   dq = s * dz,   q <- clip(q + dq, lower, upper)
@@ -106,7 +106,7 @@ def _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs):
         errs[t, 0] = math.sqrt(pe)
         errs[t, 1] = math.sqrt(re)
         for i in range(6):
-            w = math.sqrt(tw[t, i])
+            w = tw[t, i]  # a task weight multiplies its error component (KDL's W_x)
             e[r + i] *= w
             E += 0.5 * e[r + i] * e[r + i]
             for j in range(n):
@@ -130,13 +130,13 @@ def _damped_step(J, e, s, held, lam, A, g, L, dz):
     for i in range(n):
         for j in range(i + 1):
             v = 0.0
-            if not held[i] and not held[j]:
+            if held[i] == 0.0 and held[j] == 0.0:
                 for r in range(m):
                     v += J[r, i] * J[r, j]
                 v *= s[i] * s[j]
             A[i, j] = v
         gi = 0.0
-        if not held[i]:
+        if held[i] == 0.0:
             for r in range(m):
                 gi += J[r, i] * e[r]
             gi *= s[i]
@@ -166,35 +166,59 @@ def _damped_step(J, e, s, held, lam, A, g, L, dz):
             v -= L[p, i] * dz[p]
         dz[i] = v / L[i, i]
     for i in range(n):
-        dz[i] = 0.0 if held[i] else dz[i] * s[i]
+        dz[i] = 0.0 if held[i] != 0.0 else dz[i] * s[i]
+
+
+@njit(cache=True)
+def work_size(n, k):
+    """Length of the float64 scratch vector :func:`solve_one` needs for n joints and k tips."""
+    m = 6 * k
+    return 16 + 6 * n + 2 * m * n + 2 * m + 4 * k + 2 * n * n + 5 * n
 
 
 @njit(cache=True)
 def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
-              max_iter, attempt_iter, seed, q_out, errs_out):
+              max_iter, attempt_iter, seed, q_out, errs_out, work):
     """Solve one problem; ``q_out`` (n,) gets the best q, ``errs_out`` (k, 2) its errors.
 
     Returns (status, iterations). ``max_iter`` bounds the total over restarts;
-    ``attempt_iter`` bounds one attempt before a restart.
+    ``attempt_iter`` bounds one attempt before a restart. ``work`` is a float64 scratch vector of
+    at least :func:`work_size` entries (the caller's, so a loop allocates nothing per call).
     """
     k = starts.shape[0] - 1
     n = q0.shape[0]
     m = 6 * k
-    T = np.empty((4, 4))
-    Jt = np.empty((6, n))
-    J = np.empty((m, n))
-    e = np.empty(m)
-    J2 = np.empty((m, n))
-    e2 = np.empty(m)
-    errs = np.empty((k, 2))
-    errs2 = np.empty((k, 2))
-    A = np.empty((n, n))
-    L = np.zeros((n, n))
-    g = np.empty(n)
-    dz = np.empty(n)
-    held = np.zeros(n, dtype=np.bool_)
-    q = q0.copy()
-    qn = np.empty(n)
+    o = 0
+    T = work[o:o + 16].reshape((4, 4))
+    o += 16
+    Jt = work[o:o + 6 * n].reshape((6, n))
+    o += 6 * n
+    J = work[o:o + m * n].reshape((m, n))
+    o += m * n
+    J2 = work[o:o + m * n].reshape((m, n))
+    o += m * n
+    e = work[o:o + m]
+    o += m
+    e2 = work[o:o + m]
+    o += m
+    errs = work[o:o + 2 * k].reshape((k, 2))
+    o += 2 * k
+    errs2 = work[o:o + 2 * k].reshape((k, 2))
+    o += 2 * k
+    A = work[o:o + n * n].reshape((n, n))
+    o += n * n
+    L = work[o:o + n * n].reshape((n, n))  # only its lower triangle is read, each entry after it is written
+    o += n * n
+    g = work[o:o + n]
+    o += n
+    dz = work[o:o + n]
+    o += n
+    held = work[o:o + n]  # 1.0 = held this step (a float vector: one scratch array for everything)
+    o += n
+    q = work[o:o + n]
+    o += n
+    qn = work[o:o + n]
+    q[:] = q0
     state = np.uint64(seed)
     best_E = np.inf
     total = 0
@@ -220,13 +244,13 @@ def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
             it += 1
             # gradient direction for the active set: hold joints at a limit that the step pushes out
             for i in range(n):
-                held[i] = s[i] == 0.0
+                held[i] = 1.0 if s[i] == 0.0 else 0.0
             lam = mu * (E + w_bar)
             _damped_step(J, e, s, held, lam, A, g, L, dz)
             any_held = False
             for i in range(n):
                 if (q[i] <= lower[i] and dz[i] < 0.0) or (q[i] >= upper[i] and dz[i] > 0.0):
-                    held[i] = True
+                    held[i] = 1.0
                     any_held = True
             if any_held:
                 _damped_step(J, e, s, held, lam, A, g, L, dz)
@@ -263,8 +287,10 @@ def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
 def solve_batch(ints, geo, starts, targets, tw, s, lower, upper, Q0, tol_p, tol_r,
                 max_iter, attempt_iter, seeds, Q_out, errs_out, status, iters):
     """:func:`solve_one` over a batch: targets (B, k, 4, 4), Q0 (B, n), seeds (B,)."""
+    size = work_size(Q0.shape[1], starts.shape[0] - 1)
     for b in prange(targets.shape[0]):
+        work = np.empty(size)
         st, it = solve_one(ints, geo, starts, targets[b], tw, s, lower, upper, Q0[b], tol_p, tol_r,
-                           max_iter, attempt_iter, seeds[b], Q_out[b], errs_out[b])
+                           max_iter, attempt_iter, seeds[b], Q_out[b], errs_out[b], work)
         status[b] = st
         iters[b] = it

@@ -9,21 +9,26 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ..model.compiled import StepCode
+
+_ABOUT_Z = (StepCode.REVOLUTE_Z, StepCode.DH)
+_TURNING = (StepCode.REVOLUTE, StepCode.REVOLUTE_Z, StepCode.DH)
+
 
 def segment_transform(jt: int, v: float, g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(T_parent_child, joint origin, joint axis) of one segment in the parent's frame."""
     origin, axis = g[0:3], g[3:6]
-    if jt in (3, 4):  # about z through the origin; DH rows keep their parameters in g[0:6]
+    if jt in _ABOUT_Z:  # about z through the origin; DH rows keep their parameters in g[0:6]
         origin, axis = np.zeros(3), np.array([0.0, 0.0, 1.0])
     post = np.eye(4)
     post[:3, :3] = g[6:15].reshape(3, 3)
     post[:3, 3] = g[15:18]
     pre = np.eye(4)
     motion = np.eye(4)
-    if jt in (1, 3, 4):  # revolute
+    if jt in _TURNING:
         pre[:3, 3] = origin
         motion[:3, :3] = Rotation.from_rotvec(axis * v).as_matrix()
-    elif jt == 2:
+    elif jt == StepCode.PRISMATIC:
         motion[:3, 3] = axis * v
     return pre @ motion @ post, origin, axis
 
@@ -56,7 +61,7 @@ def jacobian_path(ints, geo, q, ncols: int) -> np.ndarray:
         T = T @ M
     J = np.zeros((6, ncols))
     for c, jt, o, z in cols:
-        if jt in (1, 3, 4):
+        if jt in _TURNING:
             J[:3, c] += np.cross(z, T[:3, 3] - o)
             J[3:, c] += z
         else:

@@ -1,5 +1,10 @@
-"""The thin layer between the public API and the kernels: validate, reshape, call, reshape back."""
+"""Evaluation over a compiled model: FK, Jacobians, all-segment FK, and the workspace (Data).
 
-from .evaluate import fk_all, fk_tip, jacobian_tip
+The thin layer between the public API and the kernels: validate, reshape, call a kernel, reshape
+back (:mod:`icubkin.kinematics.evaluate`); the free functions of :mod:`.functions` are the API.
+"""
 
-__all__ = ["fk_tip", "fk_all", "jacobian_tip"]
+from .data import Data
+from .functions import Bound, bound, fk, fk_all, jacobian
+
+__all__ = ["fk", "jacobian", "fk_all", "bound", "Bound", "Data"]

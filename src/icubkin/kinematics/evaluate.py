@@ -8,8 +8,8 @@ loop pays.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -21,10 +21,11 @@ from ..kernels.jacobian import jacobian_only as _jac_only
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
 from .direct import Direct
+from ..errors import ShapeError
 from .inputs import as_batch, as_float, non_finite_error, shape_error
 
 if TYPE_CHECKING:
-    from ..model.compiled import CompiledModel
+    from ..model.compiled import Model
 
 
 _F64 = np.dtype(np.float64)
@@ -35,13 +36,14 @@ _jac_only_direct = Direct(_jac_only)
 _jac_path_direct = Direct(_jac_path)
 
 
-def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
-    """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]."""
+def fk_tip(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
+    """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]; ``out`` (4, 4) for one q."""
+    names = model.joint_names
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1:
         if a.shape[0] != model.nq:
             raise shape_error(a, names)
-        out = np.empty((4, 4))
+        out = np.empty((4, 4)) if out is None else _check_out(out, (4, 4))
         kernel = (_fk_path_direct.entry or _fk_path_direct) if a.strides[0] == 8 else _fk_path
         if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
@@ -53,8 +55,9 @@ def fk_tip(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     return out.reshape(batch + (4, 4))
 
 
-def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
-    """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m]."""
+def fk_all(model: Model, q) -> np.ndarray:
+    """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m], ``model.segment_names`` order."""
+    names = model.joint_names
     m = model.kernel_ints.shape[0]
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1 and a.shape[0] == model.nq:
@@ -74,19 +77,20 @@ def fk_all(model: CompiledModel, q, names: Sequence[str]) -> np.ndarray:
     return out.reshape(batch + (m, 4, 4))
 
 
-def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool = False):
+def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | None = None):
     """Geometric Jacobian ``(..., 6, n)`` of a serial path's tip.
 
     Rows (vx, vy, vz, wx, wy, wz); reference point at the tip; expressed in the
     path's base frame (KDL's ``ChainJntToJacSolver``). With ``with_pose`` the
-    tip frame ``(..., 4, 4)`` comes too, from the same pass.
+    tip frame ``(..., 4, 4)`` comes too, from the same pass. ``out`` (6, n): write one q's J there.
     """
+    names = model.joint_names
     n = model.nq
     if q.__class__ is np.ndarray and q.dtype is _F64 and q.ndim == 1 and q.shape[0] == n and q.strides[0] == 8:
         # the control-loop case, kept to the bare minimum: one vector, C-contiguous, no pose
         entry = _jac_only_direct.entry
         if entry is not None and not with_pose:
-            J = np.empty((6, n))
+            J = np.empty((6, n)) if out is None else _check_out(out, (6, n))
             if entry(model.kernel_ints, model.kernel_geo, q, J):
                 return J
             raise non_finite_error(q, names)
@@ -94,7 +98,7 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
     if a.ndim == 1:
         if a.shape[0] != n:
             raise shape_error(a, names)
-        J = np.empty((6, n))
+        J = np.empty((6, n)) if out is None else _check_out(out, (6, n))
         contiguous = a.strides[0] == 8
         if with_pose:
             T = np.empty((4, 4))
@@ -115,13 +119,28 @@ def jacobian_tip(model: CompiledModel, q, names: Sequence[str], with_pose: bool 
     return (J, T.reshape(batch + (4, 4))) if with_pose else J
 
 
-def bound_fk_and_jacobian(model: CompiledModel, names: Sequence[str]):
-    """(fk(q), jacobian(q, with_pose=False)) of one serial path, with the one-vector case inlined.
+class Bound(NamedTuple):
+    """A serial path's FK and Jacobian with the one-vector case inlined (see :func:`bound`)."""
+
+    fk: Callable[..., np.ndarray]
+    jacobian: Callable[..., Any]
+
+
+def bound(model: Model) -> Bound:
+    """``(fk(q), jacobian(q, with_pose=False))`` of one serial path, built once and cached on the model.
 
     The closures keep the model's arrays and sizes in local cells, so the control-loop call (one
     C-contiguous float64 vector) costs only the checks that make the direct kernel call safe; every
     other input goes through :func:`fk_tip` / :func:`jacobian_tip`. Same results either way.
     """
+    hit = model.cache.get("bound")
+    if hit is None:
+        hit = model.cache["bound"] = _bind(model)
+    return hit
+
+
+def _bind(model: Model) -> Bound:
+    names = model.joint_names
     ki, kg, n = model.kernel_ints, model.kernel_geo, model.nq
     vector, contiguous, jshape, tshape = (n,), (8,), (6, n), (4, 4)
     empty, ndarray, f64 = np.empty, np.ndarray, _F64
@@ -134,7 +153,7 @@ def bound_fk_and_jacobian(model: CompiledModel, names: Sequence[str]):
                 if entry(ki, kg, q, out):
                     return out
                 raise non_finite_error(q, names)
-        return fk_tip(model, q, names)
+        return fk_tip(model, q)
 
     def jacobian(q, with_pose=False):
         """Geometric Jacobian (..., 6, n) of the tip: rows vx vy vz wx wy wz, tip reference point, base frame.
@@ -149,6 +168,13 @@ def bound_fk_and_jacobian(model: CompiledModel, names: Sequence[str]):
                 if entry(ki, kg, q, J):
                     return J
                 raise non_finite_error(q, names)
-        return jacobian_tip(model, q, names, with_pose)
+        return jacobian_tip(model, q, with_pose)
 
-    return fk, jacobian
+    return Bound(fk, jacobian)
+
+
+def _check_out(out: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == _F64 and out.flags.c_contiguous
+            and out.flags.writeable):
+        raise ShapeError(f"out must be a writable C-contiguous float64 array of shape {shape}")
+    return out

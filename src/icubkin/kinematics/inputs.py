@@ -8,6 +8,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import NonFiniteError, ShapeError
+from ..options import real_array
 
 
 def _names_hint(names: Sequence[str]) -> str:
@@ -25,16 +26,11 @@ def shape_error(q: np.ndarray, names: Sequence[str], what: str = "q") -> ShapeEr
 def non_finite_error(q: np.ndarray, names: Sequence[str], what: str = "q") -> NonFiniteError:
     bad = ~np.isfinite(q)
     cols = sorted(set(np.nonzero(bad)[-1].tolist())) if q.ndim else []
-    which = ", ".join(names[c] for c in cols[:5]) if names else ""
+    which = ", ".join(names[c] for c in cols[:5] if c < len(names)) if names else ""
     return NonFiniteError(f"{what} holds NaN or infinity" + (f" (joint {which})" if which else ""))
 
 
-def as_float(q, what: str = "q") -> np.ndarray:
-    """``q`` as a float64 array (no copy when it already is one)."""
-    try:
-        return np.asarray(q, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(f"{what} must be an array of numbers: {exc}") from None
+as_float = real_array
 
 
 def as_batch(q, names: Sequence[str], what: str = "q") -> tuple[np.ndarray, tuple[int, ...]]:

@@ -1,7 +1,7 @@
 """Describe a robot in KDL's vocabulary: joints, segments, chains, trees; and compile it."""
 
 from .chain import Chain
-from .compiled import CompiledModel
+from .compiled import Model, ModelKind, StepCode, compile
 from .dh import DHConvention, DHRow, segments_from_dh
 from .joint import Joint, JointType
 from .segment import Segment
@@ -9,5 +9,5 @@ from .tree import FLOATING_BASE_JOINTS, Tree
 
 __all__ = [
     "Joint", "JointType", "Segment", "Chain", "Tree", "DHRow", "DHConvention",
-    "segments_from_dh", "CompiledModel", "FLOATING_BASE_JOINTS",
+    "segments_from_dh", "Model", "ModelKind", "StepCode", "compile", "FLOATING_BASE_JOINTS",
 ]

@@ -7,11 +7,11 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import ModelError, UnknownNameError
-from ..kinematics import evaluate
+from ..errors import ModelError
 from . import _names
-from .compiled import CompiledModel, compile_segments, fold_fixed
+from .compiled import Model, ModelKind, compile_segments
 from .segment import Segment
+from .view import evaluation
 
 __all__ = ["Chain"]
 
@@ -75,46 +75,31 @@ class Chain(_names.JointSet):
     def __repr__(self) -> str:
         return f"Chain({self._base_name!r} -> {self.tip_name!r}, {len(self)} segments, {self.nq} joints)"
 
-    # --- evaluation -------------------------------------------------------------------
+    # --- the friendly view: one-line forwards to the free functions over ``self.model`` ----------------
     @cached_property
-    def compiled(self) -> CompiledModel:
-        """The flat arrays of this chain (see :mod:`icubkin.model.compiled`)."""
+    def model(self) -> Model:
+        """The compiled :class:`~icubkin.model.compiled.Model` of this chain (``icubkin.compile(chain)``)."""
         cols, k = [], 0
         for s in self._segments:
             cols.append(k if s.joint.is_moving else -1)
             k += s.joint.is_moving
         parents = list(range(-1, len(self._segments) - 1))
-        return compile_segments(self._segments, parents, cols, self.nq)
-
-    @cached_property
-    def compiled_tip(self) -> CompiledModel:
-        """The path to the tip with its fixed segments folded in (see :func:`fold_fixed`)."""
-        segs = fold_fixed(self._segments)
-        cols, k = [], 0
-        for s in segs:
-            cols.append(k if s.joint.is_moving else -1)
-            k += s.joint.is_moving
-        return compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
+        return compile_segments(self._segments, parents, cols, self.joint_names, self.lower, self.upper,
+                                self._base_name, ModelKind.CHAIN, tip_name=self.tip_name)
 
     @cached_property
     def _bound(self):
-        return evaluate.bound_fk_and_jacobian(self.compiled_tip, self.joint_names)
+        return evaluation().bound(self.model.path())
 
     def fk(self, q, segment: str | None = None) -> np.ndarray:
         """Pose of the tip (or of ``segment``) in the base frame: (..., nq) -> (..., 4, 4) [m]."""
         if segment is None:
-            return self._bound[0](q)
-        if segment == self.tip_name:
-            return evaluate.fk_tip(self.compiled_tip, q, self.joint_names)
-        if segment == self._base_name:
-            return np.broadcast_to(np.eye(4), np.shape(q)[:-1] + (4, 4)).copy()
-        if segment not in self._index:
-            raise UnknownNameError(segment, (self._base_name,) + self.segment_names, "segment")
-        return self.fk_all(q)[..., self._index[segment], :, :]
+            return self._bound.fk(q)
+        return evaluation().fk(self.model, q, segment)
 
     def fk_all(self, q) -> np.ndarray:
         """Pose of every segment's tip in the base frame: (..., nq) -> (..., len(self), 4, 4)."""
-        return evaluate.fk_all(self.compiled, q, self.joint_names)
+        return evaluation().fk_all(self.model, q)
 
     @cached_property
     def jacobian(self):
@@ -124,31 +109,20 @@ class Chain(_names.JointSet):
         reference point at the tip; expressed in the base frame (KDL's
         ``ChainJntToJacSolver``). With ``with_pose``, returns ``(J, T_tip)``.
 
-        (A function bound to this chain's compiled arrays, cached on first use:
+        (The function bound to this chain's compiled arrays, cached on first use:
         a control loop calling it pays no method layer.)
         """
-        return self._bound[1]
+        return self._bound.jacobian
 
-    # --- inverse kinematics -----------------------------------------------------------
-    def ik(self, target, q0=None, *, method="default", task_weights=None, joint_weights=None, **options):
-        """Joint values that put the tip at ``target``.
+    def ik(self, target, q0=None, **options):
+        """Joint values that put the tip at ``target`` (..., 4, 4), a pose in the base frame [m].
 
-        Args:
-            target: (..., 4, 4) pose of the tip in the base frame [m]; a batch is solved in parallel.
-            q0: initial q, (nq,) or (..., nq); None = zeros clipped into the limits.
-            method: ``"default"`` (limits respected, restarts; never NaN), or KDL's own
-                ``"nr"``, ``"nr_jl"``, ``"lma"`` reproduced faithfully.
-            task_weights: six weights (x, y, z, rx, ry, rz) of the error in the base frame,
-                or ``"position"``; 0 ignores a coordinate.
-            joint_weights: (nq,) or ``{name: w}``; 0 freezes a joint.
-            options: ``tol_pos`` [m] (1e-5), ``tol_rot`` [rad] (1e-4), ``max_iter``, ``seed``
-                for the default method; the KDL methods' own parameters otherwise.
-
-        Returns:
-            :class:`icubkin.ik.IKResult` with the batch shape of ``target``.
+        ``icubkin.ik.ik(self.model, target, q0, **options)``: see :func:`icubkin.ik.ik` for the
+        methods, the weights and the options. Returns an :class:`icubkin.ik.IKResult` with the
+        batch shape of ``target``.
         """
-        from ..ik.solve import chain_ik
+        return evaluation().ik(self.model, target, q0, **options)
 
-        return chain_ik(self, target, q0, method=method, task_weights=task_weights,
-                        joint_weights=joint_weights, **options)
-
+    def ik_velocity(self, q, twist, **options):
+        """Joint velocities (..., nq) giving the tip the twist (..., 6) at ``q``; see :func:`icubkin.ik.ik_velocity`."""
+        return evaluation().ik_velocity(self.model, q, twist, **options)

@@ -21,12 +21,12 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import ModelError, UnknownNameError
-from ..kinematics import evaluate
 from . import _names
 from .chain import Chain
-from .compiled import CompiledModel, compile_segments, fold_fixed
+from .compiled import Model, ModelKind, compile_segments
 from .joint import Joint
 from .segment import Segment
+from .view import evaluation
 
 __all__ = ["Tree", "FLOATING_BASE_JOINTS"]
 
@@ -192,30 +192,13 @@ class Tree(_names.JointSet):
         segs.extend(self._segments[k] for k in descend)
         return Chain(segs, base_name=base)
 
-    # --- evaluation -------------------------------------------------------------------
+    # --- the friendly view: one-line forwards to the free functions over ``self.model`` ----------------
     @cached_property
-    def _qcol(self) -> dict[str, int]:
-        return {n: i for i, n in enumerate(self.joint_names)}
-
-    @cached_property
-    def compiled(self) -> CompiledModel:
-        """The flat arrays of the whole tree, segments in ``segment_names`` order."""
-        cols = [self._qcol[s.joint.name] if s.joint.is_moving else -1 for s in self._segments]
-        return compile_segments(self._segments, self._parents, cols, self.nq)
-
-    @cached_property
-    def _tip_models(self) -> dict[str, CompiledModel]:
-        return {}
-
-    def _tip_model(self, tip: str) -> CompiledModel:
-        model = self._tip_models.get(tip)
-        if model is None:
-            path = list(reversed(self._path_up(tip)))
-            segs = fold_fixed([self._segments[k] for k in path]) if path else []
-            cols = [self._qcol[s.joint.name] if s.joint.is_moving else -1 for s in segs]
-            model = compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.nq)
-            self._tip_models[tip] = model
-        return model
+    def model(self) -> Model:
+        """The compiled :class:`~icubkin.model.compiled.Model` of the whole tree, ``segment_names`` order."""
+        cols = [self._q_index[s.joint.name] if s.joint.is_moving else -1 for s in self._segments]
+        return compile_segments(self._segments, self._parents, cols, self.joint_names, self.lower, self.upper,
+                                self.base_name, ModelKind.TREE, floating_base=self._floating)
 
     @cached_property
     def _tip_bound(self) -> dict:
@@ -224,16 +207,16 @@ class Tree(_names.JointSet):
     def _bound(self, tip: str):
         bound = self._tip_bound.get(tip)
         if bound is None:
-            bound = self._tip_bound[tip] = evaluate.bound_fk_and_jacobian(self._tip_model(tip), self.joint_names)
+            bound = self._tip_bound[tip] = evaluation().bound(self.model.path(tip))
         return bound
 
     def fk(self, q, tip: str) -> np.ndarray:
         """Pose of segment ``tip`` in the base frame: q (..., nq) -> (..., 4, 4) [m]."""
-        return self._bound(tip)[0](q)
+        return self._bound(tip).fk(q)
 
     def fk_all(self, q) -> np.ndarray:
         """Pose of every segment (``segment_names`` order) in the base frame: (..., nq) -> (..., m, 4, 4)."""
-        return evaluate.fk_all(self.compiled, q, self.joint_names)
+        return evaluation().fk_all(self.model, q)
 
     def jacobian(self, q, tip: str, with_pose: bool = False):
         """Geometric Jacobian of segment ``tip``: q (..., nq) -> (..., 6, nq).
@@ -242,25 +225,14 @@ class Tree(_names.JointSet):
         expressed in the base frame; zero columns for joints off the path
         from the base to ``tip``. With ``with_pose``, returns ``(J, T_tip)``.
         """
-        return self._bound(tip)[1](q, with_pose)
+        return self._bound(tip).jacobian(q, with_pose)
 
-    # --- inverse kinematics -----------------------------------------------------------
-    def ik(self, targets, q0=None, *, method="default", task_weights=None, joint_weights=None, frozen=(), **options):
+    def ik(self, targets, q0=None, **options):
         """Joint values that put several tips on their targets at once (seed section 4.2).
 
-        Args:
-            targets: ``{tip segment: (..., 4, 4) pose in the base frame}``; batch axes broadcast.
-            q0: (nq,) or (..., nq) over all tree joints; None = zeros clipped into the limits.
-            task_weights: six weights for every tip, or ``{tip: weights or "position"}``.
-            joint_weights: (nq,) or ``{name: w}``; ``frozen``: joint names that must not move
-                (e.g. the torso). Joints on no tip's path never move.
-            options: ``tol_pos`` [m], ``tol_rot`` [rad], ``max_iter``, ``seed``.
-
-        Returns:
-            :class:`icubkin.ik.IKResult`; ``q`` covers every tree joint, errors are the worst tip's.
+        ``targets``: ``{tip segment: (..., 4, 4) pose in the base frame}``; batch axes broadcast.
+        ``icubkin.ik.ik(self.model, targets, q0, **options)``: see :func:`icubkin.ik.ik` (``frozen``
+        names joints that must not move; joints on no tip's path never move). The result's ``q``
+        covers every tree joint; its errors are the worst tip's.
         """
-        from ..ik.solve import tree_ik
-
-        return tree_ik(self, targets, q0, method=method, task_weights=task_weights,
-                       joint_weights=joint_weights, frozen=frozen, **options)
-
+        return evaluation().ik(self.model, targets, q0, **options)

@@ -1,0 +1,209 @@
+"""The inverse kinematics API: ``ik(model, targets, q0, ...)`` and ``ik_velocity(model, q, twist, ...)``.
+
+One options vocabulary, validated here once, for every method:
+
+===============  ==========================================  ========================================
+option           default method                              KDL's methods (``nr``, ``nr_jl``, ``lma``)
+===============  ==========================================  ========================================
+``tol_pos``      1e-5 m, on the weighted position error      ``nr``/``nr_jl``: KDL's ``eps`` on each
+                                                             linear twist component (1e-6); ``lma``:
+                                                             KDL's ``eps`` on the weighted error norm
+                                                             (1e-5); tree ``nr_jl``: on ``|W t|``
+``tol_rot``      1e-4 rad, on the weighted rotation error    ``nr``/``nr_jl``: ``eps`` on each angular
+                                                             component (1e-6; KDL has one ``eps`` for
+                                                             both: equal values reproduce it); refused
+                                                             by ``lma`` and the tree's ``nr_jl``
+``max_iter``     2000 (a chain), 3000 (several tips),        KDL's ``maxiter`` (100; ``lma`` 500)
+                 over all restarts
+``seed``         0: seeds the random restarts                refused (KDL's solvers are deterministic)
+``velocity``     refused                                     ``nr``/``nr_jl``: the velocity solver's
+                                                             options (``method``, ``lam``, ``eps``)
+===============  ==========================================  ========================================
+
+``task_weights`` and ``joint_weights`` mean the same on every path (:mod:`icubkin.ik.weights`);
+``frozen`` names joints whose weight is 0. KDL's ``lma`` has no joint weights (refused) and reads
+``task_weights`` as its ``L`` (default KDL's (1, 1, 1, 0.01, 0.01, 0.01)). An option a method does
+not use raises :class:`~icubkin.errors.ModelError`; it is never dropped silently.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from .. import options
+from ..errors import ModelError, ShapeError
+from ..kinematics import Data, jacobian
+from ..model.compiled import ModelKind
+from .result import IKResult
+from .views import as_model
+from .weights import joint_weight_vector, task_weight_vector
+
+__all__ = ["IKMethod", "VelocityMethod", "ik", "ik_velocity", "as_model"]
+
+
+class IKMethod(str, Enum):
+    """Inverse position kinematics methods."""
+
+    DEFAULT = "default"  # box-constrained LM with an active set and restarts (icubkin.kernels.ik)
+    NR = "nr"  # KDL's ChainIkSolverPos_NR, reproduced
+    NR_JL = "nr_jl"  # KDL's ChainIkSolverPos_NR_JL (and TreeIkSolverPos_NR_JL for several tips)
+    LMA = "lma"  # KDL's ChainIkSolverPos_LMA, reproduced
+
+
+class VelocityMethod(str, Enum):
+    """Inverse velocity kinematics methods (:mod:`icubkin.ik.velocity` documents each formula)."""
+
+    PINV = "pinv"  # KDL's ChainIkSolverVel_pinv (with q_preferred: pinv_nso)
+    WDLS = "wdls"  # KDL 1.5's ChainIkSolverVel_wdls, exactly
+    DLS = "dls"  # the seed's damped least squares, always damped
+
+
+_UNSET: Any = object()
+
+
+def _refuse(method: IKMethod, given: dict[str, Any], allowed: set[str]) -> None:
+    bad = sorted(k for k, v in given.items() if v is not _UNSET and k not in allowed)
+    if bad:
+        raise ModelError(f"method {method.value!r} does not use {', '.join(bad)} "
+                         f"(it takes {', '.join(sorted(allowed)) or 'no options'}); see icubkin.ik.ik")
+
+
+def ik(model, targets, q0=None, *, method: IKMethod | str = IKMethod.DEFAULT, task_weights=None,
+       joint_weights=None, frozen=(), tol_pos=_UNSET, tol_rot=_UNSET, max_iter=_UNSET, seed=_UNSET,
+       velocity=_UNSET, data: Data | None = None) -> IKResult:
+    """Joint values that put one tip (a chain) or several tips (a tree) on their targets.
+
+    Args:
+        model: a compiled :class:`~icubkin.model.compiled.Model` (or a Chain or Tree).
+        targets: a chain's tip pose (..., 4, 4), or ``{tip segment: (..., 4, 4)}`` (batch axes
+            broadcast), in the model's base frame [m].
+        q0: (nq,) or (..., nq) start [rad, m]; None = ``model.clip(model.neutral())``.
+        method: :class:`IKMethod` or its value.
+        task_weights: six weights (x, y, z, rx, ry, rz) or ``"position"``/``"pose"``; for several
+            tips, one for all or ``{tip: weights}``. joint_weights: (nq,) or ``{name: w}``.
+            frozen: joint names that must not move. (See :mod:`icubkin.ik.weights`.)
+        tol_pos, tol_rot, max_iter, seed, velocity: see the module's table.
+        data: a :class:`~icubkin.kinematics.Data` for the default method's allocation-free path
+            (one target): its buffers hold the answer until the next call.
+
+    Returns:
+        :class:`IKResult` with the targets' batch shape: it never raises for an unreachable target
+        (``success`` False, the best ``q``, the errors, the reason).
+    """
+    model = as_model(model)
+    m = options.choice(IKMethod, method, "IK method")
+    given = {"tol_pos": tol_pos, "tol_rot": tol_rot, "max_iter": max_iter, "seed": seed, "velocity": velocity}
+    if isinstance(targets, Mapping):
+        if not targets:
+            raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
+        tips = tuple(targets)
+        for t in tips:
+            model.segment_index(t) if t != model.base_name else None
+        poses = [targets[t] for t in tips]
+    elif model.kind is ModelKind.CHAIN:
+        tips, poses = (str(model.tip_name),), [targets]
+    else:
+        raise ModelError("a tree's IK takes {tip segment name: 4x4 pose}; got a bare pose")
+    tol_p = options.positive(tol_pos, "tol_pos") if tol_pos is not _UNSET else None
+    tol_r = options.positive(tol_rot, "tol_rot") if tol_rot is not _UNSET else None
+    iters = options.count(max_iter, "max_iter") if max_iter is not _UNSET else None
+    weights = joint_weight_vector(joint_weights, model.joint_names, frozen)
+    if m is IKMethod.DEFAULT:
+        _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed"})
+        from .position import solve_default
+
+        tws = _task_weights(task_weights, tips)
+        return solve_default(model, tips, poses, q0, tws, weights,
+                             tol_pos=1e-5 if tol_p is None else tol_p, tol_rot=1e-4 if tol_r is None else tol_r,
+                             max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
+                             seed=0 if seed is _UNSET else options.seed_value(seed))
+    if data is not None:
+        raise ModelError(f"method {m.value!r} does not use data (only the default method does)")
+    return _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen, tol_p, tol_r, iters,
+                given)
+
+
+def _task_weights(task_weights, tips: tuple[str, ...]) -> list[np.ndarray]:
+    if isinstance(task_weights, Mapping):
+        unknown = set(task_weights) - set(tips)
+        if unknown:
+            from ..errors import UnknownNameError
+
+            raise UnknownNameError(sorted(unknown)[0], tips, "tip")
+        return [task_weight_vector(task_weights.get(t)) for t in tips]
+    return [task_weight_vector(task_weights) for _ in tips]
+
+
+def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen, tol_p, tol_r, iters, given):
+    from . import kdl
+
+    q0 = model.clip(model.neutral()) if q0 is None else q0
+    if len(tips) > 1 or model.kind is ModelKind.TREE:
+        if m is not IKMethod.NR_JL:
+            raise ModelError(f"several tips (a tree) support method 'default' and 'nr_jl' "
+                             f"(KDL's TreeIkSolverPos_NR_JL), got {m.value!r}")
+        _refuse(m, given, {"tol_pos", "max_iter", "velocity"})
+        from .kdl_tree import kdl_tree_nr_jl
+
+        vel = dict(given["velocity"]) if given["velocity"] is not _UNSET else {}
+        unknown = set(vel) - {"lam"}
+        if unknown:
+            raise ModelError(f"the tree's nr_jl velocity solver takes only 'lam', got {', '.join(sorted(unknown))}")
+        tw = None
+        if task_weights is not None:
+            tw = np.concatenate([task_weight_vector(w) for w in _task_weights(task_weights, tips)])
+        return kdl_tree_nr_jl(model, dict(zip(tips, poses)), q0, maxiter=100 if iters is None else iters,
+                              eps=1e-6 if tol_p is None else tol_p, lam=float(vel.get("lam", 0.0)),
+                              joint_weights=None if joint_weights is None and not frozen else weights,
+                              task_weights=tw)
+    if m is IKMethod.LMA:
+        _refuse(m, given, {"tol_pos", "max_iter"})
+        if joint_weights is not None or frozen:
+            raise ModelError("method 'lma' has no joint weights (KDL's ChainIkSolverPos_LMA weighs the task only)")
+        L = kdl.LMA_DEFAULT_WEIGHTS if task_weights is None else task_weight_vector(task_weights)
+        return kdl.kdl_lma(model, poses[0], q0, eps=1e-5 if tol_p is None else tol_p,
+                           maxiter=500 if iters is None else iters, weights=L)
+    _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "velocity"})
+    vel = dict(given["velocity"]) if given["velocity"] is not _UNSET else {}
+    if joint_weights is not None or frozen:
+        if "joint_weights" in vel:
+            raise ModelError("joint weights given twice (joint_weights= and velocity['joint_weights'])")
+        vel["joint_weights"] = weights
+    if task_weights is not None:
+        if "task_weights" in vel:
+            raise ModelError("task weights given twice (task_weights= and velocity['task_weights'])")
+        vel["task_weights"] = task_weight_vector(task_weights)
+    eps = (1e-6 if tol_p is None else tol_p, 1e-6 if tol_r is None else tol_r)
+    solver = kdl.kdl_nr if m is IKMethod.NR else kdl.kdl_nr_jl
+    return solver(model, poses[0], q0, maxiter=100 if iters is None else iters, eps=eps, velocity=vel)
+
+
+def ik_velocity(model, q, twist, *, lam: float = 0.0, joint_weights=None, task_weights=None,
+                method: VelocityMethod | str = VelocityMethod.WDLS, tip: str | None = None, q_preferred=None,
+                null_weights=None, null_gain: float = 1.0, eps: float = 1e-5, return_info: bool = False):
+    """Joint velocities (..., nq) [rad/s] that give ``tip`` the twist (..., 6) at ``q`` (..., nq).
+
+    The twist (vx, vy, vz, wx, wy, wz) [m/s, rad/s] is in the model's base frame with the tip as
+    reference point (the rows of :func:`icubkin.kinematics.jacobian`); ``tip`` defaults to a chain's
+    tip. KDL's ``ChainIkSolverVel_*::CartToJnt(q, v, qdot)``: the Jacobian is taken at ``q`` and
+    handed to :func:`icubkin.ik.velocity.solve_velocity`, which documents the methods and options.
+    ``joint_weights`` may be ``{joint name: w}`` (see :mod:`icubkin.ik.weights`).
+    """
+    from .velocity import solve_velocity
+
+    model = as_model(model)
+    m = options.choice(VelocityMethod, method, "velocity IK method")
+    if isinstance(joint_weights, Mapping):
+        joint_weights = joint_weight_vector(joint_weights, model.joint_names)
+    if isinstance(task_weights, str):
+        task_weights = task_weight_vector(task_weights)
+    J = jacobian(model, q, tip)
+    if np.shape(q)[-1:] != (model.nq,):
+        raise ShapeError(f"q must have shape (..., {model.nq}), got {np.shape(q)}")
+    return solve_velocity(J, twist, lam=lam, joint_weights=joint_weights, task_weights=task_weights,
+                          method=m.value, q=q, q_preferred=q_preferred, null_weights=null_weights,
+                          null_gain=null_gain, eps=eps, return_info=return_info)
