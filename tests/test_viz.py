@@ -1,5 +1,6 @@
 """The skeleton drawings (icubkin.viz): projections, handedness, PNGs that are not blank, errors, other trees."""
 
+import inspect
 import subprocess
 import sys
 
@@ -85,6 +86,39 @@ def test_importing_icubkin_and_viz_does_not_import_matplotlib():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_geometry_and_projection_never_import_matplotlib():
+    # the skeleton computed and projected, and the browser viewer's module imported: still no matplotlib,
+    # and viz never reaches up into report
+    code = (
+        "import sys, numpy as np, icubkin\n"
+        "from icubkin.viz.geometry import skeleton_geometry\n"
+        "from icubkin.viz.projection import project\n"
+        "import icubkin.viz.viewer\n"
+        "robot = icubkin.icub()\n"
+        "g = skeleton_geometry(robot, np.zeros(robot.nq))\n"
+        "assert project(g.points(), 'front').shape == (len(g.points()), 2)\n"
+        "assert 'matplotlib' not in sys.modules, 'matplotlib imported'\n"
+        "assert not [m for m in sys.modules if m.startswith('icubkin.report')], 'report imported'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True)
+    # not even lazily: the geometry and projection modules' sources never mention an import of it
+    import icubkin.viz.geometry as geometry
+    import icubkin.viz.projection as projection
+
+    for mod in (geometry, projection):
+        src = inspect.getsource(mod)
+        assert "import matplotlib" not in src and "from matplotlib" not in src, mod.__name__
+
+
+def test_the_package_keeps_its_public_names():
+    import icubkin.viz as viz
+
+    for name in ("DEFAULT_HIGHLIGHT", "VIEWS", "JointMark", "SkeletonGeometry", "UnknownViewError", "draw_skeleton",
+                 "draw_views", "project", "save_figure", "screen_coordinates", "skeleton_geometry"):
+        assert name in viz.__all__ and getattr(viz, name) is not None, name
+    assert set(viz.__all__) <= set(dir(viz))
+
+
 def test_projections_are_the_right_coordinates():
     p = np.array([[0.1, 0.2, 0.3], [-1.0, -2.0, -3.0]])
     np.testing.assert_array_equal(project(p, "front"), [[0.2, 0.3], [-2.0, -3.0]])  # (y, z)
@@ -146,6 +180,29 @@ def test_geometry_follows_fk(robot, poses):
     # the head's sphere holds the eyes
     c, r = geo.head
     assert all(np.linalg.norm(geo.tips[e] - c) < r for e in ("r_eye", "l_eye", "head"))
+
+
+def test_segments_are_the_links_pieces(robot, poses):
+    geo = skeleton_geometry(robot, poses["reach"])
+    owners, pieces = geo.segments()
+    assert pieces.shape == (len(owners), 2, 3) == (sum(len(p) - 1 for _, p in geo.links), 2, 3)
+    k = 0
+    for name, poly in geo.links:
+        for a, b in zip(poly[:-1], poly[1:], strict=True):
+            assert owners[k] == name
+            np.testing.assert_array_equal(pieces[k], [a, b])
+            k += 1
+    np.testing.assert_array_equal(geo.joint_positions(), [j.position for j in geo.joints])
+
+
+def test_end_effectors(robot):
+    from icubkin.viz import DEFAULT_HIGHLIGHT, end_effectors
+
+    assert end_effectors(robot) == list(DEFAULT_HIGHLIGHT)
+    assert end_effectors(robot, "r_hand") == ["r_hand"] and end_effectors(robot, None) == []
+    assert sorted(end_effectors(small_tree())) == ["camera", "left_tool", "right_tool"]
+    with pytest.raises(UnknownNameError):
+        end_effectors(robot, ("r_hnad",))
 
 
 def test_unknown_view_is_a_clear_value_error(robot, poses):

@@ -253,7 +253,7 @@ class Viewer:
         return tip
 
     def _geometry(self):
-        from .skeleton import skeleton_geometry
+        from .geometry import skeleton_geometry
 
         return skeleton_geometry(self.robot, self._q)
 

@@ -1,35 +1,13 @@
-"""Draw a kinematic tree as a skeleton (the seed's Figure 5.4, "iCub drawn under Matlab").
+"""Draw a kinematic tree as a skeleton with matplotlib (the seed's Figure 5.4, "iCub drawn under Matlab").
 
-Every segment is drawn as a link: a polyline from its parent's tip frame origin,
-through its joint's point (the revolute joint's declared point on its axis, when
-that is not the parent's tip: the iCub's shoulder pitch axis is declared through
-the chest, the arm's DH frame 0, and runs out to the shoulder), to its own tip
-frame origin. For DH segments the joint's point is the parent's tip, so links
-join consecutive frame origins, as the iCub wiki's Matlab drawings do. Joints are dots, each revolute joint's axis a short
-segment through its point, end-effectors marked and labelled, targets crosses.
+What is drawn comes from :func:`icubkin.viz.geometry.skeleton_geometry` (links, joints,
+tips, the head), projected by the named views of :mod:`icubkin.viz.projection`: joints are
+dots, each revolute joint's axis a short segment through its point, end-effectors marked and
+labelled, targets crosses.
 
-Frames and units: everything is drawn in the tree's base frame (``robot.base_name``),
-in metres. The named 2-D views are orthographic projections that assume the
-iCub root-frame convention (x backward, y right, z up: ``icubkin.icub()``'s
-default frame), so that the robot faces -x:
-
-==========  =================  ===================  ==========================================
-view        plotted (h, v)     seen from            on the screen
-==========  =================  ===================  ==========================================
-``front``   (y, z), h flipped  the front (-x)       the robot's right (+y) on the viewer's left
-``side``    (x, z), h flipped  the robot's right    the robot's face (-x) on the viewer's right
-                               (+y)
-``top``     (y, x), h flipped  above (+z)           y as in the front view, the face at the bottom
-``3d``      (x, y, z)          front left, above    an mplot3d axes (equal scale)
-==========  =================  ===================  ==========================================
-
-"h flipped" means the data coordinates are the true root-frame coordinates and
-the horizontal axis is inverted (it increases to the left), so tick labels read
-true coordinates. :func:`project` gives the plotted data coordinates;
-:func:`screen_coordinates` the viewer's (right, up) coordinates. The three
-views form a third-angle projection: front and top share their horizontal
-axis, front and side their vertical one, and each is right-handed (right x up
-points at the viewer).
+Frames and units: everything is drawn in the tree's base frame (``robot.base_name``), in
+metres; the 2-D views take it to be the iCub root frame (x backward, y right, z up), see
+:mod:`icubkin.viz.projection` for the orientation of each.
 
 matplotlib is an optional dependency (``pip install icubkin[report]``): it is
 imported inside the functions, never when icubkin is imported. Figures made
@@ -39,55 +17,16 @@ and its global backend are not touched.
 
 from __future__ import annotations
 
-import difflib
-from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import IcubkinError, ShapeError, UnknownNameError
+from ..errors import ShapeError
+from .geometry import DEFAULT_HIGHLIGHT, SkeletonGeometry, end_effectors, skeleton_geometry
+from .projection import AXIS_NAMES, VIEW_SPECS, VIEWS, check_view, project, screen_coordinates, view_size
 
-__all__ = [
-    "DEFAULT_HIGHLIGHT",
-    "VIEWS",
-    "JointMark",
-    "SkeletonGeometry",
-    "UnknownViewError",
-    "draw_skeleton",
-    "draw_views",
-    "project",
-    "save_figure",
-    "screen_coordinates",
-    "skeleton_geometry",
-]
-
-#: The view names :func:`draw_skeleton` and :func:`draw_views` accept.
-VIEWS = ("front", "side", "top", "3d")
-
-#: The iCub's end-effector frames, highlighted by default (names a tree lacks are skipped).
-DEFAULT_HIGHLIGHT = ("r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye")
-
-#: The floating base's virtual segments (the sixth joint, base_roll, moves the root body itself).
-_VIRTUAL_SEGMENTS = ("base_x", "base_y", "base_z", "base_yaw", "base_pitch")
-
-_AXIS_NAMES = ("x", "y", "z")
-
-
-@dataclass(frozen=True)
-class _ViewSpec:
-    h: int  # root-frame coordinate on the horizontal axis
-    v: int  # root-frame coordinate on the vertical axis
-    h_sign: int  # +1: increases to the viewer's right; -1: the horizontal axis is inverted
-    v_sign: int
-    title: str
-
-
-_VIEW_SPECS = {
-    "front": _ViewSpec(1, 2, -1, +1, "front\nfrom \u2212x, facing the robot"),
-    "side": _ViewSpec(0, 2, -1, +1, "side\nfrom +y (its right), faces \u2192"),
-    "top": _ViewSpec(1, 0, -1, +1, "top\nfrom +z (above), faces \u2193"),
-}
+__all__ = ["draw_skeleton", "draw_views", "save_figure"]
 
 _COLORS = {
     "link": "#1d3f73",
@@ -101,25 +40,6 @@ _COLORS = {
 }
 
 
-class UnknownViewError(IcubkinError, ValueError):
-    """A view name that :func:`draw_skeleton` does not know (the message names the valid ones)."""
-
-    def __init__(self, view):
-        self.view = view
-        self.available = VIEWS
-        self.suggestions = tuple(difflib.get_close_matches(str(view), VIEWS, n=1, cutoff=0.5))
-        msg = f"unknown view {view!r}; valid views: {', '.join(map(repr, VIEWS))}"
-        if self.suggestions:
-            msg += f" (did you mean {self.suggestions[0]!r}?)"
-        super().__init__(msg)
-
-
-def _check_view(view) -> str:
-    if not isinstance(view, str) or view not in VIEWS:
-        raise UnknownViewError(view)
-    return view
-
-
 def _matplotlib():
     """Import matplotlib on first use, with a clear error where the optional extra is missing."""
     try:
@@ -130,188 +50,6 @@ def _matplotlib():
         ) from exc
     return matplotlib
 
-
-# --- geometry (no matplotlib) --------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class JointMark:
-    """One moving joint at a configuration, in the base frame.
-
-    Attributes:
-        name: the joint's name; segment: the segment it moves.
-        type: ``"revolute"`` or ``"prismatic"``.
-        position: (3,) [m] the joint's point: for a revolute joint its declared
-            point on the axis (``P @ [origin, 1]``), for a prismatic joint the
-            parent's tip origin.
-        axis: (3,) unit direction of the axis.
-    """
-
-    name: str
-    segment: str
-    type: str
-    position: np.ndarray
-    axis: np.ndarray
-
-
-@dataclass(frozen=True)
-class SkeletonGeometry:
-    """What :func:`draw_skeleton` draws, as arrays in the base frame [m].
-
-    Attributes:
-        base_name: the frame everything is expressed in.
-        root: (3,) origin of the root body (the base frame's origin for a fixed base).
-        links: ``(segment name, (k, 3) polyline)`` pairs, ``k >= 2``: parent tip origin,
-            joint point (when off the straight line's ends), tip origin.
-        joints: one :class:`JointMark` per drawn moving joint.
-        tips: ``{segment name: (3,) tip frame origin}`` for every drawn segment.
-        frames: ``{segment name: (4, 4) tip pose}`` for every drawn segment.
-        head: ``(centre (3,), radius)`` [m] of a sphere standing for the head, when the
-            tree has a segment named ``head`` (see :func:`skeleton_geometry`), else None.
-    """
-
-    base_name: str
-    root: np.ndarray
-    links: tuple = ()
-    joints: tuple = ()
-    tips: dict = field(default_factory=dict)
-    frames: dict = field(default_factory=dict)
-    head: tuple | None = None
-
-    def points(self) -> np.ndarray:
-        """Every drawn point, (n, 3) [m] (for bounds)."""
-        pts = [self.root[None]] + [p for _, p in self.links] + [j.position[None] for j in self.joints]
-        if self.head is not None:
-            c, r = self.head
-            pts.append(c + r * np.vstack([np.eye(3), -np.eye(3)]))
-        return np.concatenate(pts, axis=0)
-
-
-def _parents(robot) -> list[str]:
-    names = robot.segment_names
-    if hasattr(robot, "parent_of"):
-        return [robot.parent_of(n) for n in names]
-    # a Chain: each segment hangs on the previous one
-    return [robot.base_name, *names[:-1]]
-
-
-def _q_vector(robot, q) -> np.ndarray:
-    if isinstance(q, Mapping):
-        return robot.q_from_dict(q)
-    qa = np.asarray(q, dtype=np.float64)
-    if qa.shape != (robot.nq,):
-        raise ShapeError(f"q must have shape ({robot.nq},) (one configuration), got {qa.shape}")
-    return qa
-
-
-def skeleton_geometry(robot, q) -> SkeletonGeometry:
-    """The skeleton of ``robot`` at ``q``: links, joints and tips in the base frame.
-
-    Args:
-        robot: a :class:`~icubkin.Tree` (or :class:`~icubkin.Chain`).
-        q: (nq,) joint values [rad, m], or ``{joint name: value}`` (others 0).
-
-    For a floating-base tree the five virtual segments ``base_x .. base_pitch``
-    are not drawn; the root body is (``root`` is its origin).
-
-    When the tree has a segment named ``head`` (the iCub's, between the eyes) the
-    head is also drawn as a sphere: centred halfway between the head's tip and
-    its parent's tip (the top of the neck), large enough to hold every tip of
-    the head's subtree (the eyes) with a 10 % margin. It follows the neck.
-    """
-    qv = _q_vector(robot, q)
-    T = np.asarray(robot.fk_all(qv))
-    names = robot.segment_names
-    index = {n: i for i, n in enumerate(names)}
-    floating = bool(getattr(robot, "floating_base", False))
-    skip = set(_VIRTUAL_SEGMENTS) if floating else set()
-    root_seg = robot.root if floating else None
-
-    def pose_of(name):
-        return np.eye(4) if name == robot.base_name else T[index[name]]
-
-    root = T[index[root_seg], :3, 3].copy() if floating else np.zeros(3)
-    links, joints, tips, frames = [], [], {}, {}
-    for name, parent in zip(names, _parents(robot), strict=True):
-        if name in skip:
-            continue
-        seg = robot.segment(name) if hasattr(robot, "segment") else robot.segments[index[name]]
-        Ti = T[index[name]]
-        tips[name] = Ti[:3, 3].copy()
-        frames[name] = Ti.copy()
-        if name == root_seg:  # the root body: no link from the world, its joint is virtual
-            continue
-        P = pose_of(parent)
-        start, end = P[:3, 3], Ti[:3, 3]
-        j = seg.joint
-        jtype = getattr(j.type, "name", str(j.type)).lower()
-        if jtype == "revolute":
-            jp = P[:3, :3] @ np.asarray(j.origin, dtype=np.float64) + P[:3, 3]
-        else:
-            jp = start.copy()
-        if j.is_moving:
-            axis = P[:3, :3] @ np.asarray(j.axis, dtype=np.float64)
-            joints.append(JointMark(j.name, name, jtype, jp, axis / max(np.linalg.norm(axis), 1e-300)))
-        pts = [start]
-        for p in (jp, end):
-            if np.linalg.norm(p - pts[-1]) > 1e-9:
-                pts.append(p)
-        if len(pts) >= 2:
-            links.append((name, np.array(pts)))
-    head = _head_sphere(robot, names, tips, index, pose_of)
-    return SkeletonGeometry(robot.base_name, root, tuple(links), tuple(joints), tips, frames, head)
-
-
-def _head_sphere(robot, names, tips, index, pose_of):
-    if "head" not in tips or not hasattr(robot, "parent_of"):
-        return None
-    top = tips["head"]
-    neck = pose_of(robot.parent_of("head"))[:3, 3]
-    centre = 0.5 * (top + neck)
-    # the head's subtree: segments whose chain up passes through "head"
-    inside = [top]
-    for n in names:
-        k, seen = n, 0
-        while k in index and k != "head" and seen < len(names):
-            k, seen = robot.parent_of(k), seen + 1
-        if k == "head" and n in tips:
-            inside.append(tips[n])
-    r = 1.1 * max(float(np.linalg.norm(p - centre)) for p in inside)
-    if r < 1e-6:
-        return None
-    return centre, r
-
-
-def project(points, view: str) -> np.ndarray:
-    """The data coordinates a 2-D view plots: (..., 3) [m] -> (..., 2) [m].
-
-    ``front`` -> (y, z), ``side`` -> (x, z), ``top`` -> (y, x): true base-frame
-    coordinates; the views invert their horizontal axis (see the module's table),
-    so use :func:`screen_coordinates` for where a point appears to the viewer.
-    """
-    _check_view(view)
-    if view == "3d":
-        raise ValueError("the '3d' view has no 2-D projection; use 'front', 'side' or 'top'")
-    p = np.asarray(points, dtype=np.float64)
-    if p.shape[-1:] != (3,):
-        raise ShapeError(f"points must have shape (..., 3), got {p.shape}")
-    s = _VIEW_SPECS[view]
-    return np.stack([p[..., s.h], p[..., s.v]], axis=-1)
-
-
-def screen_coordinates(points, view: str) -> np.ndarray:
-    """Where points appear to the viewer of a 2-D view: (..., 3) [m] -> (..., 2) (right, up) [m].
-
-    ``front`` -> (-y, z) (the robot's right hand, y > 0, on the viewer's left),
-    ``side`` -> (-x, z) (the face, x < 0, on the right), ``top`` -> (-y, x).
-    Each is right-handed: right x up points at the viewer.
-    """
-    hv = project(points, view)
-    s = _VIEW_SPECS[view]
-    return hv * np.array([s.h_sign, s.v_sign], dtype=np.float64)
-
-
-# --- drawing -------------------------------------------------------------------------------------
 
 
 def _new_axes(view: str, figsize=None):
@@ -350,26 +88,6 @@ def _as_targets(targets) -> list[np.ndarray]:
             raise ShapeError(f"each target must be a point (3,) or a pose (4, 4), got {a.shape}")
         out.append(a)
     return out
-
-
-def _resolve_highlight(robot, highlight) -> list[str]:
-    names = robot.segment_names
-    if highlight is None:
-        return []
-    if isinstance(highlight, str):
-        highlight = (highlight,)
-    highlight = tuple(highlight)
-    if highlight == DEFAULT_HIGHLIGHT:
-        present = [n for n in highlight if n in names]
-        if present:
-            return present
-        # another robot: its leaves are its end-effectors
-        parents = set(_parents(robot))
-        return [n for n in names if n not in parents and n not in _VIRTUAL_SEGMENTS]
-    for n in highlight:
-        if n not in names:
-            raise UnknownNameError(n, names, "segment to highlight")
-    return list(highlight)
 
 
 def _segments_with_breaks(starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
@@ -452,7 +170,7 @@ def draw_skeleton(
             figure on an Agg canvas.
         view: ``"front"``, ``"side"``, ``"top"`` (orthographic projections in the base
             frame, which they take to be the iCub root frame: x backward, y right,
-            z up) or ``"3d"``. See the module docstring for the orientation of each.
+            z up) or ``"3d"``. See :mod:`icubkin.viz.projection` for the orientation of each.
         show_axes: draw each revolute joint's axis as a segment of ``axis_length`` [m]
             centred on the joint (prismatic axes dashed).
         show_frames: draw every segment's tip frame as an x/y/z (red/green/blue) triad
@@ -477,10 +195,10 @@ def draw_skeleton(
         (one Line2D per segment, data = :func:`project` of its polyline), ``"joints"``,
         ``"axes"``, ``"root"``, ``"effector:<segment>"``, ``"targets"``, ``"frames:x|y|z"``.
     """
-    view = _check_view(view)
+    view = check_view(view)
     _matplotlib()
     geo = skeleton_geometry(robot, q)
-    effectors = _resolve_highlight(robot, highlight)
+    effectors = end_effectors(robot, highlight)
     tgts = _as_targets(targets)
     if ax is None:
         ax = _new_axes(view)
@@ -520,7 +238,7 @@ def draw_skeleton(
     # tip frames
     if show_frames and geo.frames:
         F = np.array(list(geo.frames.values()))
-        for i, axname in enumerate(_AXIS_NAMES):
+        for i, axname in enumerate(AXIS_NAMES):
             pen.plot(_segments_with_breaks(F[:, :3, 3], F[:, :3, 3] + axis_length * F[:, :3, i]), "-",
                      color=_COLORS["frame"][i], lw=1.0, zorder=3, gid=f"frames:{axname}",
                      label=(f"frame {axname}" if primary else "_nolegend_"))
@@ -546,7 +264,7 @@ def draw_skeleton(
             L = 1.5 * axis_length
             for i in range(3):
                 pen.plot(_segments_with_breaks(poses[:, :3, 3], poses[:, :3, 3] + L * poses[:, :3, i]), "-",
-                         color=_COLORS["frame"][i], lw=1.5, zorder=8, gid=f"targets:{_AXIS_NAMES[i]}")
+                         color=_COLORS["frame"][i], lw=1.5, zorder=8, gid=f"targets:{AXIS_NAMES[i]}")
     if set_labels:
         _dress(ax, view, frame_name)
     if title is not None:
@@ -618,9 +336,9 @@ def _dress(ax, view: str, frame_name: str) -> None:
         ax.view_init(elev=20.0, azim=-130.0)  # from the front (-x), the robot's left (-y), above
         _equal_3d(ax)
         return
-    s = _VIEW_SPECS[view]
-    ax.set_xlabel(_AXIS_NAMES[s.h] + suffix)
-    ax.set_ylabel(_AXIS_NAMES[s.v] + suffix)
+    s = VIEW_SPECS[view]
+    ax.set_xlabel(AXIS_NAMES[s.h] + suffix)
+    ax.set_ylabel(AXIS_NAMES[s.v] + suffix)
     ax.set_aspect("equal", adjustable="datalim")
     ax.margins(0.08)
     if (s.h_sign < 0) != ax.xaxis_inverted():
@@ -649,19 +367,10 @@ def _set_box(ax, view: str, lo: np.ndarray, hi: np.ndarray) -> None:
     if view == "3d":
         _equal_3d(ax, np.stack([lo, hi]))
         return
-    s = _VIEW_SPECS[view]
+    s = VIEW_SPECS[view]
     ax.set_aspect("equal", adjustable="box")
     ax.set_xlim(*((hi[s.h], lo[s.h]) if s.h_sign < 0 else (lo[s.h], hi[s.h])))
     ax.set_ylim(*((hi[s.v], lo[s.v]) if s.v_sign < 0 else (lo[s.v], hi[s.v])))
-
-
-def _view_size(view: str, lo: np.ndarray, hi: np.ndarray) -> tuple[float, float]:
-    """(width, height) [m] a view of the box [lo, hi] shows."""
-    span = hi - lo
-    if view == "3d":
-        return 0.75 * float(span.max()), float(span.max())
-    s = _VIEW_SPECS[view]
-    return float(span[s.h]), float(span[s.v])
 
 
 def draw_views(
@@ -696,7 +405,7 @@ def draw_views(
     (front and side: z; front and top: y). Returns the
     :class:`matplotlib.figure.Figure` (Agg canvas), with a legend below the views.
     """
-    views = tuple(_check_view(v) for v in ([views] if isinstance(views, str) else views))
+    views = tuple(check_view(v) for v in ([views] if isinstance(views, str) else views))
     if not views:
         raise ValueError(f"draw_views needs at least one view from {VIEWS}")
     _matplotlib()
@@ -716,7 +425,7 @@ def draw_views(
     # no side of the box under half the longest, so narrow views keep room for their labels
     grow = np.maximum(0.5 * float(np.max(hi - lo)) - (hi - lo), 0.0) / 2
     lo, hi = lo - grow, hi + grow
-    sizes = [_view_size(v, lo, hi) for v in views]
+    sizes = [view_size(v, lo, hi) for v in views]
     tallest = max(h for _, h in sizes)
     widths = [w for w, _ in sizes]
     if figsize is None:
@@ -737,7 +446,7 @@ def draw_views(
         draw_skeleton(robot, q, ax, view=view, label=label1, targets=tg or None, frame_name=frame_name,
                       label_merge=merge, **options)
         _set_box(ax, view, lo, hi)
-        ax.set_title(_VIEW_SPECS[view].title if view != "3d" else "3-D\nfrom the front left, above", fontsize=9)
+        ax.set_title(VIEW_SPECS[view].title if view != "3d" else "3-D\nfrom the front left, above", fontsize=9)
     handles, names = fig.axes[0].get_legend_handles_labels()
     rank = {label1: 0, label2: 1}
     order = sorted(range(len(names)), key=lambda i: (rank.get(names[i], 2), i))
