@@ -1,5 +1,6 @@
 """The web viewer (``icubkin view``): the page in headless Chromium shows the robot, the Python API
-solves IK like a drag does, and the server listens on 127.0.0.1 only by default.
+solves IK like a drag does, the callback viser calls on a drag solves IK at the dragged pose, and the
+server listens on 127.0.0.1 only by default.
 
 Without chromium the browser test skips, unless the environment variable CI is set: then it fails.
 No traffic leaves this machine: the page is loaded from 127.0.0.1, the bound address is read from
@@ -16,16 +17,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("viser", reason="the viewer needs viser (pip install 'icubkin[viewer]')")
+viser = pytest.importorskip("viser", reason="the viewer needs viser (pip install 'icubkin[viewer]')")
 
-from icubkin.viz.viewer import Viewer, limb_groups  # noqa: E402
+from icubkin.errors import UnknownNameError  # noqa: E402
+from icubkin.viz.viewer import Viewer, _wxyz, limb_groups  # noqa: E402
 
 SHOT = Path("/tmp/icubkin_viewer.png")
+
+#: ``{id(transform controls handle): [callbacks]}`` registered through viser's public ``on_update``
+#: while the module's viewer was built: what viser calls when the control is dragged in the browser.
+REGISTERED: dict[int, list] = {}
 
 
 @pytest.fixture(scope="module")
 def viewer():
-    v = Viewer(port=0)
+    real = viser.TransformControlsHandle.on_update
+
+    def spy(handle, func):
+        REGISTERED.setdefault(id(handle), []).append(func)
+        return real(handle, func)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(viser.TransformControlsHandle, "on_update", spy)
+        v = Viewer(port=0)
     yield v
     v.close()
 
@@ -100,10 +114,74 @@ def test_move_target_solves_ik_and_moves_the_robot(viewer):
     # the full pose with the torso free
     T2 = viewer.robot.fk(q, "l_hand")
     T2[:3, 3] += [-0.03, -0.02, 0.03]
-    res2 = viewer.move_target("l_hand", T2, free_torso=True, position_only=False)
+    res2 = viewer.move_target("l_hand", T2, torso="free", position_only=False)
     assert res2.success
     T_now = viewer.robot.fk(viewer.q, "l_hand")
     assert np.linalg.norm(T_now[:3, 3] - T2[:3, 3]) < 1e-5 and res2.rot_error < 1e-4
+
+
+def _drag(viewer, tip: str, T: np.ndarray, phase: str = "update") -> None:
+    """What viser does when the browser drags ``tip``'s control to ``T``: set the handle's pose, then
+    call every callback registered on it with a TransformControlsEvent whose target is the handle."""
+    h = viewer._controls[tip]
+    callbacks = REGISTERED.get(id(h), [])
+    assert callbacks, f"no on_update callback registered on {tip}'s transform control"
+    h.position = tuple(T[:3, 3])
+    h.wxyz = tuple(_wxyz(T))
+    event = viser.TransformControlsEvent(client=None, client_id=None, target=h, phase=phase)
+    for cb in callbacks:
+        cb(event)
+
+
+def test_dragging_a_target_calls_the_registered_callback_which_solves_ik(viewer):
+    viewer.reset()
+    assert set(viewer.tips) == {"r_hand", "l_hand", "r_foot", "l_foot"}
+    assert all(REGISTERED.get(id(viewer._controls[t])) for t in viewer.tips)
+    q_before = viewer.q
+    T = viewer.target("r_hand")
+    T[:3, 3] += [-0.05, 0.03, 0.06]  # forward, to the right, up
+    # grabbing the control (phase "start", the pose unchanged) solves nothing
+    _drag(viewer, "r_hand", viewer.target("r_hand"), phase="start")
+    np.testing.assert_array_equal(viewer.q, q_before)
+    viewer._status.content = "before the drag"
+    _drag(viewer, "r_hand", T)
+    res = viewer.last_result["r_hand"]
+    assert res.success
+    hand = viewer.robot.fk(viewer.q, "r_hand")[:3, 3]
+    assert np.linalg.norm(hand - T[:3, 3]) < 1e-5
+    assert viewer._status.content != "before the drag"
+    assert viewer._status.content.startswith("**r_hand**: reached") and "torso frozen" in viewer._status.content
+    assert tuple(viewer._marker["r_hand"].color) == (40, 200, 80)
+    moved = [n for n, a, b in zip(viewer.robot.joint_names, q_before, viewer.q) if abs(a - b) > 1e-6]
+    assert moved and all(n.startswith("r_") for n in moved), moved  # torso frozen by default
+    i, slider = viewer._sliders["r_elbow"]
+    assert slider.value == pytest.approx(np.rad2deg(viewer.q[i]), abs=1e-3)
+    # the release (phase "end") a little further on: solved too, from where the drag left the robot
+    T_end = T.copy()
+    T_end[:3, 3] += [0.0, 0.0, 0.01]
+    _drag(viewer, "l_hand", viewer.target("l_hand"))  # another tip's control leaves r_hand alone
+    assert np.linalg.norm(viewer.robot.fk(viewer.q, "r_hand")[:3, 3] - T[:3, 3]) < 1e-5
+    _drag(viewer, "r_hand", T_end, phase="end")
+    assert np.linalg.norm(viewer.robot.fk(viewer.q, "r_hand")[:3, 3] - T_end[:3, 3]) < 1e-5
+    # an unreachable drag: the callback shows it
+    T_far = T.copy()
+    T_far[:3, 3] += [-1.0, 0.0, 0.0]
+    _drag(viewer, "r_hand", T_far)
+    assert "not reached" in viewer._status.content
+    assert tuple(viewer._marker["r_hand"].color) == (230, 30, 30)
+    viewer.reset()
+
+
+def test_torso_mode_is_checked(viewer):
+    viewer.reset()
+    T0 = viewer.target("r_hand")
+    T = T0.copy()
+    T[:3, 3] += [-0.02, 0.0, 0.02]
+    with pytest.raises(UnknownNameError, match="frozen"):
+        viewer.move_target("r_hand", T, torso="loose")
+    np.testing.assert_allclose(viewer.target("r_hand"), T0, atol=1e-9)  # nothing moved
+    res = viewer.move_target("r_hand", T, torso="free")
+    assert res.success and "torso free" in viewer._status.content
 
 
 def test_unreachable_target_is_shown_as_such(viewer):

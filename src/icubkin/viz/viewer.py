@@ -1,12 +1,13 @@
 """A local web viewer of the iCub (``icubkin view``), built on viser (``pip install icubkin[viewer]``).
 
-The robot is drawn from the model as a skeleton (:func:`icubkin.viz.skeleton.skeleton_geometry`):
-thick lines between consecutive joint points, a sphere per joint, a sphere for the head and a
-frame per end-effector. The panel has a slider per joint (degrees, within its limits) grouped by
-limb, a reset button, the current ``q`` as copyable text (radians, in ``robot.joint_names`` order,
-the format of ``icubkin fk --q``), a draggable target per end-effector (r_hand, l_hand, r_foot,
-l_foot) that solves IK when moved, and a button that runs the report's circle (IK per point) and
-animates it.
+The robot is drawn from the model as a skeleton (:func:`icubkin.viz.geometry.skeleton_geometry`, the
+geometry the matplotlib drawings use too): thick lines between consecutive joint points, a sphere per
+joint, a sphere for the head and a frame per end-effector. The panel has a slider per joint (degrees,
+within its limits) grouped by limb, a reset button, the current ``q`` as copyable text (radians, in
+``robot.joint_names`` order, the format of ``icubkin fk --q``), a draggable target per end-effector
+(r_hand, l_hand, r_foot, l_foot) that solves IK when moved (at each pose viser reports while it is
+dragged), and a button that runs the seed's circle (:func:`icubkin.robots.icub.poses.seed_circle`, IK
+per point) and animates it.
 
 Everything the browser does goes through a Python API, so it can be driven without a browser::
 
@@ -19,7 +20,7 @@ Everything the browser does goes through a Python API, so it can be driven witho
 
 Frames and units: the scene is the tree's base frame (``icubkin.icub(frame="root")`` by default:
 x backward, y right, z up), metres. viser is imported when a :class:`Viewer` is made, never when
-icubkin is imported.
+icubkin is imported; matplotlib never is.
 """
 
 from __future__ import annotations
@@ -30,7 +31,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from .. import options
 from ..errors import IcubkinError, UnknownNameError
+from ..robots.icub.poses import TorsoMode, seed_circle, torso_weights
+from .geometry import SkeletonGeometry, skeleton_geometry
 
 __all__ = ["Viewer", "END_EFFECTORS", "LIMBS", "limb_groups"]
 
@@ -87,7 +91,7 @@ def _pose(wxyz, position) -> np.ndarray:
 
 
 class Viewer:
-    """The iCub in a browser (viser), with sliders, IK targets and the report's circle.
+    """The iCub in a browser (viser), with sliders, IK targets and the seed's circle.
 
     Args:
         robot: a :class:`~icubkin.Tree` (default ``icubkin.icub(frame="root", version=version)``).
@@ -111,7 +115,7 @@ class Viewer:
         self.robot = robot
         self._lock = threading.RLock()
         self._syncing = False
-        self._q = np.clip(np.zeros(robot.nq), robot.lower, robot.upper)
+        self._q = robot.clip(robot.neutral())
         self._home = self._q.copy()
         self.last_result: dict = {}
         self.tips = tuple(t for t in END_EFFECTORS if t in robot.segment_names)
@@ -161,12 +165,12 @@ class Viewer:
                     raise IcubkinError(f"q has {new.size} values; the robot has {self.robot.nq} joints")
             if not np.all(np.isfinite(new)):
                 raise IcubkinError("q has NaN or infinite values")
-            self._q = np.clip(new, self.robot.lower, self.robot.upper)
+            self._q = self.robot.clip(new)
             self._redraw(move_targets=move_targets)
             return self.q
 
     def reset(self) -> np.ndarray:
-        """Back to the home configuration (zeros clipped into the limits); targets on the end-effectors."""
+        """Back to the home configuration (``robot.clip(robot.neutral())``); targets on the end-effectors."""
         with self._lock:
             for tip in self.tips:
                 self._marker[tip].color = _OK
@@ -178,31 +182,34 @@ class Viewer:
         h = self._controls[self._tip(tip)]
         return _pose(h.wxyz, h.position)
 
-    def move_target(self, tip: str, T, *, free_torso: bool | None = None, position_only: bool | None = None):
+    def move_target(self, tip: str, T, *, torso: TorsoMode | str | None = None, position_only: bool | None = None):
         """Put ``tip``'s target at ``T`` (4x4, base frame) and solve IK as a drag does; returns the IKResult.
 
-        ``free_torso`` and ``position_only`` default to the panel's checkboxes. The robot moves to
-        the solver's ``q`` (its best, also when it fails); a failed solve turns the target red.
+        ``torso`` (:class:`~icubkin.robots.icub.poses.TorsoMode` or ``"frozen"`` / ``"free"``) and
+        ``position_only`` default to the panel's checkboxes. The robot moves to the solver's ``q``
+        (its best, also when it fails); a failed solve turns the target red.
         """
         tip = self._tip(tip)
         T = np.asarray(T, dtype=np.float64)
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
             raise IcubkinError("the target must be a finite 4x4 pose")
+        mode = None if torso is None else options.choice(TorsoMode, torso, "torso mode")  # before anything moves
         with self._lock:
             h = self._controls[tip]
             h.position = tuple(T[:3, 3])
             h.wxyz = tuple(_wxyz(T))
-            return self._solve(tip, T, free_torso, position_only)
+            return self._solve(tip, T, mode, position_only)
 
-    def circle(self, n: int = 16):
-        """The report's circle (:func:`icubkin.report.experiments.seed_circle`): (n, 4, 4) r_hand poses."""
-        from ..report.experiments import seed_circle
+    def circle(self, n: int = 16) -> np.ndarray:
+        """The seed's circle for this robot (:func:`~icubkin.robots.icub.poses.seed_circle`): (n, 4, 4) r_hand poses.
 
-        return seed_circle(n=n).poses
+        In the robot's base frame [m], which the viewer takes to be the iCub root frame.
+        """
+        return seed_circle(self.robot, "r_hand", n=n).poses
 
-    def run_circle(self, n: int = 16, delay: float = 0.08, *, free_torso: bool | None = None,
+    def run_circle(self, n: int = 16, delay: float = 0.08, *, torso: TorsoMode | str | None = None,
                    position_only: bool | None = None) -> list:
-        """Solve IK at each point of the report's circle (each from the previous q) and animate it.
+        """Solve IK at each point of the seed's circle (each from the previous q) and animate it.
 
         Returns the IKResult of every point. ``delay`` [s] between frames (0: no animation).
         """
@@ -213,7 +220,7 @@ class Viewer:
             self._circle_line.visible = True
         results = []
         for T in list(poses) + [poses[0]]:
-            results.append(self.move_target("r_hand", T, free_torso=free_torso, position_only=position_only))
+            results.append(self.move_target("r_hand", T, torso=torso, position_only=position_only))
             if delay:
                 time.sleep(delay)
         ok = sum(bool(r.success) for r in results[:-1])
@@ -252,20 +259,18 @@ class Viewer:
             raise UnknownNameError(tip, list(self.tips), "end-effector")
         return tip
 
-    def _geometry(self):
-        from .geometry import skeleton_geometry
-
+    def _geometry(self) -> SkeletonGeometry:
         return skeleton_geometry(self.robot, self._q)
 
-    def _link_segments(self, g):
-        pts, cols = [], []
-        for seg, poly in g.links:
+    def _link_segments(self, g: SkeletonGeometry) -> tuple[np.ndarray, np.ndarray]:
+        """(m, 2, 3) float32 link pieces [m] and (m, 2, 3) uint8 colours (their segment's limb)."""
+        owners, pieces = g.segments()
+        cols = []
+        for seg in owners:
             joint = self.robot.segment(seg).joint.name if seg in self.robot.segment_names else seg
             color = _COLORS.get(self._limb_of.get(joint, self._limb_of.get(seg, "other")), _COLORS["other"])
-            for a, b in zip(poly[:-1], poly[1:]):
-                pts.append((a, b))
-                cols.append((color, color))
-        return np.asarray(pts, dtype=np.float32), np.asarray(cols, dtype=np.uint8)
+            cols.append((color, color))
+        return np.asarray(pieces, dtype=np.float32), np.asarray(cols, dtype=np.uint8).reshape(-1, 2, 3)
 
     def _build_scene(self) -> None:
         import trimesh
@@ -293,8 +298,9 @@ class Viewer:
         sphere = trimesh.creation.icosphere(subdivisions=2, radius=0.018)
         n = len(g.joints)
         self._joints = s.add_batched_meshes_simple(
-            "/robot/joints", vertices=np.asarray(sphere.vertices, np.float32), faces=np.asarray(sphere.faces, np.uint32),
-            batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)), batched_positions=np.array([j.position for j in g.joints]),
+            "/robot/joints", vertices=np.asarray(sphere.vertices, np.float32),
+            faces=np.asarray(sphere.faces, np.uint32),
+            batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)), batched_positions=g.joint_positions(),
             batched_colors=(245, 245, 245))
         self._robot_nodes = [self._links, self._joints]
         self._head = None
@@ -315,7 +321,7 @@ class Viewer:
             h = s.add_transform_controls(f"/targets/{tip}", scale=0.12, line_width=2.0,
                                          wxyz=tuple(_wxyz(T)), position=tuple(T[:3, 3]))
             self._marker[tip] = s.add_icosphere(f"/targets/{tip}/marker", radius=0.014, color=_OK, opacity=0.7)
-            h.on_update(lambda event, tip=tip: self._on_drag(tip))
+            h.on_update(lambda event, tip=tip: self._on_drag(tip, event))
             self._controls[tip] = h
         self._circle_line = s.add_spline_catmull_rom("/circle", points=np.zeros((2, 3)), closed=False,
                                                      thickness=0.004, color=(20, 120, 20), visible=False)
@@ -330,7 +336,7 @@ class Viewer:
         self._status = gui.add_markdown("drag a target (r_hand, l_hand, r_foot, l_foot)")
         reset = gui.add_button("reset")
         reset.on_click(lambda _: self.reset())
-        circle = gui.add_button("run the report's circle (r_hand)")
+        circle = gui.add_button("run the seed's circle (r_hand)")
         circle.on_click(lambda _: self.run_circle())
         self._q_text = gui.add_text("q [rad]", initial_value="", hint="robot.joint_names order; copy it")
         self._sliders = {}
@@ -352,26 +358,34 @@ class Viewer:
             q[i] = np.deg2rad(slider.value)
             self.set_q(q)
 
-    def _on_drag(self, tip: str) -> None:
-        if self._syncing:
+    def _on_drag(self, tip: str, event) -> None:
+        """viser's callback of ``tip``'s transform control: solve IK at the pose it reports.
+
+        ``event`` is viser's ``TransformControlsEvent``: ``event.target`` is the control, whose
+        ``wxyz`` and ``position`` viser has set to the dragged pose; ``event.phase`` is ``"start"``
+        (grabbed, the pose unchanged: nothing to solve), ``"update"`` or ``"end"``.
+        """
+        if self._syncing or getattr(event, "phase", "update") == "start":
             return
         with self._lock:
-            h = self._controls[tip]
+            h = event.target
             self._solve(tip, _pose(h.wxyz, h.position), None, None)
 
-    def _solve(self, tip, T, free_torso, position_only):
-        free = self._free_torso.value if free_torso is None else bool(free_torso)
+    def _solve(self, tip: str, T: np.ndarray, mode: TorsoMode | None, position_only: bool | None):
+        """Solve IK for ``tip`` at ``T`` (4, 4) [m] from the shown q; None options: the panel's checkboxes."""
+        if mode is None:
+            mode = TorsoMode.FREE if self._free_torso.value else TorsoMode.FROZEN
         pos = self._position_only.value if position_only is None else bool(position_only)
-        torso = tuple(self.groups.get("torso", ())) if not free else ()
-        res = self.robot.ik({tip: T}, q0=self._q, frozen=torso, task_weights="position" if pos else None)
+        res = self.robot.ik({tip: T}, q0=self._q, joint_weights=torso_weights(self.robot, mode),
+                            task_weights="position" if pos else None)
         self.last_result[tip] = res
-        self._q = np.clip(np.asarray(res.q, dtype=np.float64), self.robot.lower, self.robot.upper)
+        self._q = self.robot.clip(np.asarray(res.q, dtype=np.float64))
         self._redraw(move_targets=False)
         self._marker[tip].color = _OK if res.success else _BAD
         rot = "" if pos else f", rot error {res.rot_error:.2e} rad"
         verdict = "reached" if res.success else f"**not reached** ({res.reason})"
         self._status.content = (f"**{tip}**: {verdict}; position error {res.pos_error:.2e} m{rot}, "
-                                f"{res.iterations} iterations ({'torso free' if free else 'torso frozen'}, "
+                                f"{res.iterations} iterations (torso {mode.value}, "
                                 f"{'position only' if pos else 'full pose'})")
         return res
 
@@ -379,7 +393,7 @@ class Viewer:
         g = self._geometry()
         pts, _ = self._link_segments(g)
         self._links.points = pts
-        self._joints.batched_positions = np.array([j.position for j in g.joints], dtype=np.float32)
+        self._joints.batched_positions = np.asarray(g.joint_positions(), dtype=np.float32)
         if self._head is not None:
             self._head.position = tuple(g.head[0])
         for tip, h in self._frames.items():
