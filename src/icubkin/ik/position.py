@@ -15,6 +15,7 @@ import numpy as np
 from .. import spatial
 from ..errors import ModelError, ShapeError
 from ..kernels import ik as kernel
+from ..kernels.threads import prepare_parallel
 from ..kinematics import Data
 from ..kinematics.inputs import as_float, non_finite_error
 from ..model.compiled import Model
@@ -128,6 +129,7 @@ def solve_default(model: Model, tips: tuple[str, ...], targets: Sequence, q0, ta
         iters = np.empty(B, dtype=np.int64)
         if B:
             seeds = np.uint64(seed) * _SEED_MIX + np.arange(B, dtype=np.uint64)
+            prepare_parallel()
             kernel.solve_batch(ints, geo, starts, T, tw, s, lo, up, Q0, tol_pos, tol_rot, max_iter, attempt_iter,
                                seeds, Q, errs, status, iters)
     success = status == kernel.CONVERGED

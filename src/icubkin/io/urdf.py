@@ -55,6 +55,7 @@ from ..model.coupling import CoupledTree, Coupling
 from ..model.joint import Joint
 from ..model.segment import Segment
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
+from .urdf_types import AXIS_SUFFIX, UrdfModel, matrix_rpy
 
 __all__ = [
     "UrdfError", "Coupling", "CoupledTree", "UrdfModel", "Geometry",
@@ -66,7 +67,6 @@ MAX_BYTES = 10 * 1024 * 1024
 #: At most this many links (a guard against pathological files well under MAX_BYTES).
 MAX_LINKS = 20_000
 #: Suffix of the extra link the exporter writes where a joint axis misses the segment's frame.
-AXIS_SUFFIX = "__axis"
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _NONFINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
@@ -91,32 +91,6 @@ class Geometry:
     origin: np.ndarray
     filename: str | None = None
     name: str | None = None
-
-
-@dataclass(frozen=True)
-class UrdfModel:
-    """What :func:`read_urdf` returns.
-
-    Attributes:
-        name: the ``<robot name>``.
-        tree: the kinematic tree (mimic joints are ordinary joints of it).
-        coupling: mimic constraints as a :class:`Coupling` (the identity when there are none).
-        mimic: ``{joint: (followed joint, multiplier, offset)}`` as written in the file.
-        world: the URDF's root link when a floating joint hangs the tree on it (the tree calls it ``world``).
-        geometry: ``{link: [Geometry, ...]}`` with ``geometry=True``, else None.
-    """
-
-    name: str
-    tree: Tree
-    coupling: Coupling
-    mimic: dict = field(default_factory=dict)
-    world: str | None = None
-    geometry: dict | None = None
-
-    @property
-    def coupled(self) -> CoupledTree:
-        """The tree driven by its actuated joints (mimic joints follow)."""
-        return CoupledTree(self.tree, self.coupling)
 
 
 def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
@@ -202,13 +176,7 @@ def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
     ])
 
 
-def _matrix_rpy(R: np.ndarray) -> tuple[float, float, float]:
-    """Roll, pitch, yaw with ``Rz(y) Ry(p) Rx(r) = R``, stable at gimbal lock (roll absorbs the rest)."""
-    y = math.atan2(R[1, 0], R[0, 0])
-    c, s = math.cos(y), math.sin(y)
-    p = math.atan2(-R[2, 0], c * R[0, 0] + s * R[1, 0])
-    r = math.atan2(s * R[0, 2] - c * R[1, 2], c * R[1, 1] - s * R[0, 1])
-    return r, p, y
+_matrix_rpy = matrix_rpy
 
 
 def _origin(el, what: str) -> np.ndarray:
@@ -487,5 +455,5 @@ def load_urdf(source, *, max_bytes: int = MAX_BYTES) -> Tree:
     return read_urdf(source, mimic=False, max_bytes=max_bytes).tree
 
 
-# the writer lives in its own module; imported last because it uses the names above
+# the writer lives in its own module (it does not import this one); its names are re-exported here
 from .urdf_export import save_urdf, urdf_string  # noqa: E402

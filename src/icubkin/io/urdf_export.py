@@ -19,7 +19,8 @@ from ..model.coupling import CoupledTree, Coupling
 from ..model.joint import JointType
 from ..model.segment import Segment
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
-from .urdf import AXIS_SUFFIX, UrdfModel, _matrix_rpy
+from .urdf_types import AXIS_SUFFIX, UrdfModel
+from .urdf_types import matrix_rpy as _matrix_rpy
 
 __all__ = ["urdf_string", "save_urdf"]
 

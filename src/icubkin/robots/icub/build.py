@@ -24,7 +24,6 @@ at q = 0.
 from __future__ import annotations
 
 import math
-from enum import Enum
 from functools import lru_cache
 
 import numpy as np
@@ -35,22 +34,9 @@ from ...model.joint import Joint
 from ...model.segment import Segment
 from ...model.tree import Tree
 from . import tables
+from .frames import FRAME_ROTATIONS, IcubFrame
 
 __all__ = ["IcubFrame", "icub", "FRAME_ROTATIONS"]
-
-
-class IcubFrame(str, Enum):
-    ROOT = "root"
-    SEED = "seed"
-    WEBOTS = "webots"
-
-
-#: Rotations that map seed-frame coordinates into each frame: p_frame = R p_seed.
-FRAME_ROTATIONS = {
-    IcubFrame.ROOT: np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]),  # Rz(-90 deg)
-    IcubFrame.SEED: np.eye(3),
-    IcubFrame.WEBOTS: np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]]),
-}
 
 
 def _rows(table) -> list[DHRow]:

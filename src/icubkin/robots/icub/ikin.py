@@ -68,7 +68,7 @@ from ...model.coupling import CoupledTree, Coupling
 from ...model.joint import Joint
 from ...model.segment import Segment
 from ...model.tree import Tree
-from .build import FRAME_ROTATIONS, IcubFrame
+from .frames import FRAME_ROTATIONS, IcubFrame
 
 __all__ = ["build_ikin", "ikin_tree", "VERSIONS", "PART_VERSIONS", "ARM", "LEG", "EYE", "INERTIAL", "H0", "EYES_LIMITS"]
 

@@ -24,7 +24,7 @@ from ... import options
 from ...errors import UnknownNameError
 from ...model.chain import Chain
 from ...model.tree import Tree
-from .build import FRAME_ROTATIONS, IcubFrame
+from .frames import FRAME_ROTATIONS, IcubFrame
 
 __all__ = ["TORSO_JOINTS", "REACH_ARM", "TorsoMode", "reaching_q", "reach_goal", "seed_circle", "torso_weights",
            "backward"]
