@@ -30,22 +30,14 @@ from .io.urdf import load_urdf, read_urdf, save_urdf
 from .kinematics import Data, fk, fk_all, jacobian
 from .model import Chain, DHConvention, DHRow, Joint, JointType, Model, Segment, Tree, compile
 from .model.coupling import CoupledTree, Coupling
+from .model.view import Evaluation as _Evaluation
 from .model.view import register as _register
 from .robots.icub import icub
 
 
-class _Evaluation:
-    """The free functions behind the friendly views (``model/view.py`` says why they are wired here)."""
-
-    fk = staticmethod(_kinematics.fk)
-    fk_all = staticmethod(_kinematics.fk_all)
-    jacobian = staticmethod(_kinematics.jacobian)
-    bound = staticmethod(_kinematics.bound)
-    ik = staticmethod(_ik.ik)
-    ik_velocity = staticmethod(_ik.ik_velocity)
-
-
-_register(_Evaluation())
+# the free functions behind the friendly views (model/view.py says why they are wired here)
+_register(_Evaluation(fk=_kinematics.fk, fk_all=_kinematics.fk_all, jacobian=_kinematics.jacobian,
+                      bound=_kinematics.bound, ik=_ik.ik, ik_velocity=_ik.ik_velocity))
 
 __version__ = "0.1.0"
 

@@ -70,7 +70,7 @@ class ControllerLog:
     qdot_max: np.ndarray
     converged: bool
     goal: np.ndarray
-    params: ControllerParams = field(repr=False, default=None)
+    params: ControllerParams | None = field(repr=False, default=None)
 
     @property
     def steps(self) -> int:

@@ -41,11 +41,12 @@ class IKResult:
     """
 
     q: np.ndarray
-    success: np.ndarray
-    pos_error: np.ndarray
-    rot_error: np.ndarray
-    iterations: np.ndarray
-    reason: np.ndarray
+    # arrays with the batch shape; plain Python scalars for one target (batch shape ())
+    success: np.ndarray | bool
+    pos_error: np.ndarray | float
+    rot_error: np.ndarray | float
+    iterations: np.ndarray | int
+    reason: np.ndarray | str
 
     @classmethod
     def build(cls, q, success, pos_error, rot_error, iterations, reason, batch: tuple[int, ...]) -> IKResult:

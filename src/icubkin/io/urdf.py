@@ -98,12 +98,16 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
     if isinstance(source, (bytes, bytearray, memoryview)):
         data = bytes(source)
         where = "<URDF bytes>"
+        if not data.strip():
+            raise UrdfError("the URDF source is empty: give a file path, the XML text or bytes")
     elif isinstance(source, str) and source.lstrip("\ufeff \t\r\n").startswith("<"):
         if len(source) > max_bytes:
             raise UrdfError(f"<URDF string>: {len(source)} characters is above the limit of {max_bytes} "
                             f"(max_bytes); refusing to parse it")
         return source.encode("utf-8"), "<URDF string>"
     elif isinstance(source, (str, os.PathLike)):
+        if not os.fspath(source).strip():
+            raise UrdfError("the URDF source is empty: give a file path, the XML text or bytes")
         path = Path(source)
         where = str(path)
         try:

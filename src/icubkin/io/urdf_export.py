@@ -191,7 +191,7 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
     def link_xml(lname: str, with_inertial: bool) -> str:
         if not geometry:
             return f"  <link name={_esc(lname)}/>"
-        shapes = [("sphere", (r,), np.eye(4))]
+        shapes: list[tuple[str, tuple[float, ...], np.ndarray]] = [("sphere", (r,), np.eye(4))]
         for v in child_origins.get(lname, []):
             L = float(np.linalg.norm(v))
             if L > 2 * r:
@@ -228,7 +228,7 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
     if any(s.name + AXIS_SUFFIX in extra_links for s in segs):
         out.append(f"<!-- Links ending in '{AXIS_SUFFIX}' carry a joint whose axis misses the frame of the link "
                    f"after them (DH frames); icubkin folds each pair back into one segment on import. -->")
-    if unexpressed:
+    if unexpressed and coupling is not None:
         out.append("<!-- COUPLING NOT EXPRESSIBLE AS <mimic>: q_full = A q_act + b with actuated coordinates "
                    + ", ".join(coupling.actuated) + "; rows "
                    + "; ".join(f"{n} = " + " + ".join(f"{coupling.A[i, k]:g}*{coupling.actuated[k]}"

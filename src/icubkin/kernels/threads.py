@@ -27,5 +27,6 @@ def prepare_parallel() -> None:
     if _prepared[0]:
         return
     _prepared[0] = True
-    if "NUMBA_THREADING_LAYER" not in os.environ and numba.config.THREADING_LAYER == "default":
-        numba.config.THREADING_LAYER = DEFAULT_LAYER
+    config = numba.config  # attributes created at run time from the environment: not visible to mypy
+    if "NUMBA_THREADING_LAYER" not in os.environ and getattr(config, "THREADING_LAYER", "default") == "default":
+        setattr(config, "THREADING_LAYER", DEFAULT_LAYER)  # noqa: B010

@@ -11,6 +11,10 @@ from .joint import Joint, JointType
 __all__ = ["Segment"]
 
 
+def _vec3(v: np.ndarray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
 class Segment:
     """A rigid body hung on a joint, immutable.
 
@@ -25,6 +29,9 @@ class Segment:
     """
 
     __slots__ = ("name", "joint", "f_tip")
+    name: str
+    joint: Joint
+    f_tip: np.ndarray
 
     def __init__(self, name: str, joint: Joint | None = None, f_tip=None):
         if not isinstance(name, str) or not name:
@@ -65,7 +72,8 @@ class Segment:
         T = spatial.check_frame(T, "transform")
         j = self.joint
         R, p = T[:3, :3], T[:3, 3]
-        joint = Joint(j.name, j.type, R @ np.asarray(j.axis), R @ np.asarray(j.origin) + p, j.lower, j.upper, j.offset)
+        joint = Joint(j.name, j.type, _vec3(R @ np.asarray(j.axis)), _vec3(R @ np.asarray(j.origin) + p), j.lower,
+                      j.upper, j.offset)
         return Segment(self.name, joint, T @ self.f_tip)
 
     def reversed(self, name: str) -> Segment:
@@ -79,5 +87,5 @@ class Segment:
         R, p = Finv[:3, :3], Finv[:3, 3]
         axis = -(R @ np.asarray(j.axis))
         origin = R @ np.asarray(j.origin) + p if j.type == JointType.REVOLUTE else np.zeros(3)
-        joint = Joint(j.name, j.type, axis, origin, j.lower, j.upper, j.offset)
+        joint = Joint(j.name, j.type, _vec3(axis), _vec3(origin), j.lower, j.upper, j.offset)
         return Segment(name, joint, Finv)

@@ -12,25 +12,21 @@ one implementation.
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 __all__ = ["Evaluation", "register", "evaluation"]
 
 
-class Evaluation(Protocol):
+class Evaluation(NamedTuple):
     """The free functions the friendly views forward to (see :mod:`icubkin.kinematics`, :mod:`icubkin.ik`)."""
 
-    def fk(self, model: Any, q: Any, tip: str | None = None) -> Any: ...
-
-    def fk_all(self, model: Any, q: Any) -> Any: ...
-
-    def jacobian(self, model: Any, q: Any, tip: str | None = None, with_pose: bool = False) -> Any: ...
-
-    def bound(self, path: Any) -> Any: ...
-
-    def ik(self, model: Any, targets: Any, q0: Any = None, **options: Any) -> Any: ...
-
-    def ik_velocity(self, model: Any, q: Any, twist: Any, **options: Any) -> Any: ...
+    fk: Callable[..., Any]
+    fk_all: Callable[..., Any]
+    jacobian: Callable[..., Any]
+    bound: Callable[..., Any]
+    ik: Callable[..., Any]
+    ik_velocity: Callable[..., Any]
 
 
 _registered: list[Evaluation] = []

@@ -327,7 +327,7 @@ def _build(arms: str, legs: str, head: str, frame: IcubFrame, floating_base: boo
     tree = tree.add_segment(Segment("head_imu", Joint.fixed("head_imu"), _link_frame(imu_rows[5]) @ HN), "neck_yaw")
 
     # coupling: eyes_version and eyes_vergence drive the two pans
-    names = tree.joint_names
+    names = list(tree.joint_names)
     il, ir = names.index("l_eye_pan"), names.index("r_eye_pan")
     actuated = [n for n in names if n not in ("l_eye_pan", "r_eye_pan")]
     k = names.index("eyes_tilt") + 1
