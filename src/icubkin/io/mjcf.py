@@ -45,7 +45,8 @@ from ..errors import ModelError
 from ..model.joint import JointType
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
 
-__all__ = ["Geom", "MjcfStyle", "body_segments", "icub_mjcf", "icub_style", "servo_gains", "to_mjcf", "write_mjcf"]
+__all__ = ["Geom", "MjcfStyle", "body_segments", "icub_directions", "icub_mjcf", "icub_style", "servo_gains", "to_mjcf",
+           "write_mjcf"]
 
 FREE_JOINT = "base"
 
@@ -144,9 +145,16 @@ class _G:  # a geom in absolute (base frame, q = 0) coordinates
     mass: float = 0.0
 
     @property
+    def length(self) -> float:
+        """A capsule's length between its end points [m] (0 for other kinds)."""
+        if self.kind != "capsule" or self.fromto is None:
+            return 0.0
+        return float(np.linalg.norm(self.fromto[3:] - self.fromto[:3]))
+
+    @property
     def extent(self) -> float:
         if self.kind == "capsule":
-            return 0.5 * float(np.linalg.norm(self.fromto[3:] - self.fromto[:3])) + self.size[0]
+            return 0.5 * self.length + self.size[0]
         return float(np.linalg.norm(self.size)) if self.kind == "box" else self.size[0]
 
 
@@ -159,12 +167,12 @@ def _layout(tree: Tree, style: MjcfStyle):
     root = tree.root
     if not tree.floating_base:
         frames[root] = np.eye(4)  # the static root body
-    parent = {n: None if n == root else tree.parent_of(n) for n in bodies}
+    parent: dict[str, str | None] = {n: None if n == root else tree.parent_of(n) for n in bodies}
     joint_point = {}  # where each body's joint is (the parent's origin for fixed and slide joints)
     for n in bodies:
         if n == root:  # a floating root: the free joint has no point
             continue
-        j, P = tree.segment(n).joint, frames[parent[n]]
+        j, P = tree.segment(n).joint, frames[tree.parent_of(n)]
         joint_point[n] = _apply(P, j.origin) if j.type == JointType.REVOLUTE else P[:3, 3].copy()
     children = {b: [n for n in bodies if parent[n] == b] for b in frames}
     radius = style.radius if callable(style.radius) else (lambda _n, r=float(style.radius): r)
@@ -185,18 +193,17 @@ def _layout(tree: Tree, style: MjcfStyle):
             Jc = joint_point[c]
             if n not in joint_point or np.linalg.norm(Jc - joint_point[n]) >= style.min_link:
                 capsule(n, O, Jc, r)
-        for g in style.extras.get(n, ()):
-            if g.kind == "capsule":
-                ft = np.asarray(g.fromto, dtype=np.float64)
-                geoms[n].append(_G("capsule", tuple(g.size), 0.5 * (ft[:3] + ft[3:]), g.material, ft))
+        for extra in style.extras.get(n, ()):
+            if extra.kind == "capsule":
+                ft = np.asarray(extra.fromto, dtype=np.float64)
+                geoms[n].append(_G("capsule", tuple(extra.size), 0.5 * (ft[:3] + ft[3:]), extra.material, ft))
             else:
-                rot = None if g.rotation is None else np.asarray(g.rotation, dtype=np.float64)
-                geoms[n].append(_G(g.kind, tuple(g.size), np.asarray(g.pos, dtype=np.float64), g.material,
-                                   rotation=rot))
+                rot = None if extra.rotation is None else np.asarray(extra.rotation, dtype=np.float64)
+                geoms[n].append(_G(extra.kind, tuple(extra.size), np.asarray(extra.pos, dtype=np.float64),
+                                   extra.material, rotation=rot))
     for gs in geoms.values():
         for g in gs:
-            length = float(np.linalg.norm(g.fromto[3:] - g.fromto[:3])) if g.kind == "capsule" else 0.0
-            g.volume = _volume(g.kind, g.size, length)
+            g.volume = _volume(g.kind, g.size, g.length)
     total = sum(g.volume for gs in geoms.values() for g in gs)
     density = style.density if style.total_mass is None or total == 0 else style.total_mass / total
     for gs in geoms.values():
@@ -234,7 +241,8 @@ def servo_gains(tree: Tree, style: MjcfStyle | None = None, *, armature: float =
                 else:
                     inertia += g.mass
         w = float(bandwidth)
-        out[seg.joint.name] = (inertia, float(f"{inertia * w * w:.4g}"), float(f"{2 * damping_ratio * w * inertia:.4g}"))
+        kp, kv = float(f"{inertia * w * w:.4g}"), float(f"{2 * damping_ratio * w * inertia:.4g}")
+        out[seg.joint.name] = (inertia, kp, kv)
     return out
 
 
@@ -309,17 +317,17 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
     world = ET.SubElement(root_el, "worldbody")
 
     # floor, light and cameras from the q = 0 extent of the geoms
-    pts = []
+    corners: list[np.ndarray] = []
     for gs in geoms.values():
         for g in gs:
-            ends = [g.fromto[:3], g.fromto[3:]] if g.kind == "capsule" else [g.centre]
+            ends = [g.fromto[:3], g.fromto[3:]] if g.fromto is not None else [g.centre]
             r = g.size[0] if g.kind != "box" else 0.0
             for e in ends:
-                pts += [e + r * s * ax for s in (-1, 1) for ax in np.eye(3)]
+                corners += [e + r * s * ax for s in (-1, 1) for ax in np.eye(3)]
             if g.kind == "box":
                 R = np.eye(3) if g.rotation is None else g.rotation
-                pts += [g.centre + R @ ((2 * np.array(c) - 1) * g.size) for c in np.ndindex(2, 2, 2)]
-    pts = np.array(pts) if pts else np.zeros((1, 3))
+                corners += [g.centre + R @ ((2 * np.array(c) - 1) * g.size) for c in np.ndindex(2, 2, 2)]
+    pts = np.array(corners) if corners else np.zeros((1, 3))
     lo_up, hi_up = float(np.min(pts @ up)), float(np.max(pts @ up))
     centre = 0.5 * (pts.min(0) + pts.max(0))
     centre = centre - (centre @ up) * up + 0.5 * (lo_up + hi_up) * up
@@ -334,7 +342,8 @@ def to_mjcf(tree: Tree, style: MjcfStyle | None = None, *, name: str = "icubkin"
                       contype="1", conaffinity="2" if contacts else "1")
     _camera(world, "front", centre, half_height, depth, up, fwd, azimuth=25.0, elevation=12.0)
     _camera(world, "side", centre, half_height, depth, up, fwd, azimuth=90.0, elevation=5.0)
-    _camera(world, "close", centre + 0.45 * half_height * up, 0.62 * half_height, depth, up, fwd, azimuth=18.0, elevation=12.0)
+    _camera(world, "close", centre + 0.45 * half_height * up, 0.62 * half_height, depth, up, fwd, azimuth=18.0,
+            elevation=12.0)
 
     def add_geoms(el, body):
         inv = spatial.inverse(frames[body])
@@ -411,17 +420,79 @@ def _icub_radius(name: str) -> float:
     return 0.02
 
 
-def icub_style(tree: Tree, frame: str = "root") -> MjcfStyle:
+#: Pairs of segments whose q = 0 positions give the iCub's directions, in order of preference.
+_HIGH = (("r_shoulder_roll", "l_shoulder_roll"), ("head",), ("torso_yaw",))
+_LOW = (("r_foot", "l_foot"), ("r_hip_pitch", "l_hip_pitch"))
+_SIDES = ("hip_pitch", "shoulder_roll", "hand", "eye", "foot")
+#: A direction read from the geometry within this angle of a base axis is that axis [rad].
+_SNAP = math.radians(10.0)
+
+
+def _snapped(v: np.ndarray) -> np.ndarray:
+    """``v`` normalised, or the signed base axis nearest to it when within :data:`_SNAP`."""
+    u = _unit(v)
+    k = int(np.argmax(np.abs(u)))
+    if abs(u[k]) >= math.cos(_SNAP):
+        axis = np.zeros(3)
+        axis[k] = math.copysign(1.0, u[k])
+        return axis
+    return u
+
+
+def icub_directions(tree: Tree) -> tuple[np.ndarray, np.ndarray]:
+    """The iCub's up and forward (facing) directions (3,) in ``tree``'s base frame, read from the tree.
+
+    Up runs from the feet (or hips, or the root) to the shoulders (or head) at q = 0; the right side
+    from the ``l_`` to the ``r_`` hips (or shoulders, hands, eyes, feet); forward = up x right. The
+    iCub's frames (``root``, ``seed``, ``webots``) are axis-aligned, and the shoulders lean 0.4 deg
+    over the feet at q = 0: a direction within 10 deg of a base axis is taken as that axis, so any
+    iCub-named tree (the seed's, iKin's, the Webots model) in any of those frames gets exact axes
+    without being told which frame it is in. Raises :class:`ModelError` for a tree without the
+    names, or whose up and right are not perpendicular (then pass ``up`` and ``forward``).
+    """
+    G = tree.fk_all(np.zeros(tree.nq))
+    p = {n: G[i, :3, 3] for i, n in enumerate(tree.segment_names)}
+    p.setdefault(tree.root, np.zeros(3))
+
+    def mean(groups, fallback=None):
+        for names in groups:
+            if all(n in p for n in names):
+                return np.mean([p[n] for n in names], axis=0)
+        return fallback
+
+    high, low = mean(_HIGH), mean(_LOW, p[tree.root])
+    right = next((p[f"r_{s}"] - p[f"l_{s}"] for s in _SIDES if f"r_{s}" in p and f"l_{s}" in p), None)
+    if high is None or right is None or np.linalg.norm(high - low) == 0 or np.linalg.norm(right) == 0:
+        raise ModelError("icub_style reads the robot's up and forward from iCub segment names (r_/l_ shoulders or "
+                         "hips, torso_yaw or head); this tree lacks them: pass up= and forward=")
+    up, right = _snapped(high - low), _snapped(right)
+    if abs(float(up @ right)) > 1e-6:
+        raise ModelError("the tree's up (feet to shoulders) and right (left to right side) are not perpendicular "
+                         "at q = 0: pass up= and forward=")
+    return up, np.cross(up, right)
+
+
+def icub_style(tree: Tree, frame: str | None = None, *, up=None, forward=None) -> MjcfStyle:
     """The iCub's look: chest, pelvis, head and eye spheres, foot boxes; 22 kg in all.
 
-    ``frame`` names the tree's base frame convention (``root``, ``seed``, ``webots``), which
-    sets up (gravity) and forward (the face). The extras are placed from the tree's own q = 0
-    frames, so any iCub-named tree works (e.g. :mod:`icubkin.robots.icub.webots`).
+    ``up`` and ``forward`` (3,) are the robot's up (gravity, floor, camera) and facing
+    directions in the tree's base frame; by default they are read from the tree
+    (:func:`icub_directions`), so a tree built in any iCub frame needs no frame name.
+    ``frame`` is accepted for callers of the older ``icub_style(tree, frame)`` and unused:
+    the tree itself says which way is up (a DeprecationWarning says so). The extras are
+    placed from the tree's own q = 0 frames, so any iCub-named tree works (e.g.
+    :mod:`icubkin.robots.icub.webots`).
     """
-    from ..robots.icub import FRAME_ROTATIONS, IcubFrame
+    if frame is not None:
+        import warnings
 
-    R = FRAME_ROTATIONS[IcubFrame(frame)]
-    up, fwd = R @ np.array([0.0, 0.0, 1.0]), R @ np.array([0.0, -1.0, 0.0])  # seed frame: z up, y backward
+        warnings.warn("icub_style(tree, frame): the frame is no longer needed (up and forward are read from the "
+                      "tree); call icub_style(tree), or pass up= and forward=", DeprecationWarning, stacklevel=2)
+    if up is None or forward is None:
+        derived_up, derived_fwd = icub_directions(tree)
+        up = derived_up if up is None else up
+        forward = derived_fwd if forward is None else forward
+    up, fwd = _unit(up), _unit(forward)
     left = np.cross(up, fwd)
     G = tree.fk_all(np.zeros(tree.nq))
     p = {n: G[i, :3, 3] for i, n in enumerate(tree.segment_names)}
@@ -455,10 +526,11 @@ def icub_style(tree: Tree, frame: str = "root") -> MjcfStyle:
     return MjcfStyle(up=tuple(up), forward=tuple(fwd), radius=_icub_radius, extras=extras, total_mass=22.0)
 
 
-def icub_mjcf(frame: str = "root", floating_base: bool = False, tree: Tree | None = None, **options) -> str:
-    """The iCub (``icubkin.icub(frame, floating_base)``, or ``tree`` in that frame) as MJCF text."""
-    from ..robots.icub import icub
+def icub_mjcf(tree: Tree, **options) -> str:
+    """An iCub tree (``icubkin.icub(frame, floating_base)``, the Webots model, ...) as MJCF text.
 
-    tree = icub(frame=frame, floating_base=floating_base) if tree is None else tree
+    :func:`to_mjcf` with :func:`icub_style`; ``options`` go to :func:`to_mjcf` (``name`` defaults to
+    ``"icub"``). The caller builds the tree: this module sits below :mod:`icubkin.robots`.
+    """
     options.setdefault("name", "icub")
-    return to_mjcf(tree, icub_style(tree, frame), **options)
+    return to_mjcf(tree, icub_style(tree), **options)
