@@ -1,0 +1,119 @@
+"""What every ``icubkin`` command shares: the parser, option choices, joint values, errors.
+
+- :class:`Parser`: argparse with a one-line error and exit code 2 (as every bad input).
+- :data:`FRAMES`, :data:`VERSIONS`, :data:`TORSO_MODES`: the choices of ``--frame``,
+  ``--version`` and ``--torso``, each read from its one home (:class:`~icubkin.robots.icub.IcubFrame`,
+  :data:`icubkin.robots.icub.ikin.VERSIONS`, :class:`~icubkin.robots.icub.poses.TorsoMode`).
+- :func:`value`, :func:`finite`, :func:`configuration`: joint values from the command line, by name
+  (``r_elbow=1.85``, ``r_elbow=106deg``) or as one vector (``--q 0,0,0.3,...``); radians (metres
+  for prismatic joints) unless suffixed ``deg``.
+- :func:`error_line`: the one-line message of an error that ends a command (exit code 2).
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Sequence
+from typing import NoReturn
+
+import numpy as np
+
+from ..errors import IcubkinError
+from ..robots.icub import IcubFrame
+from ..robots.icub.ikin import VERSIONS as IKIN_VERSIONS
+from ..robots.icub.poses import TorsoMode
+
+__all__ = [
+    "FRAMES",
+    "RAW",
+    "TORSO_MODES",
+    "VERSIONS",
+    "Parser",
+    "add_command",
+    "add_frame",
+    "add_json",
+    "configuration",
+    "error_line",
+    "finite",
+    "value",
+]
+
+#: ``--frame``: the iCub's base frames (docs/frames.md).
+FRAMES = tuple(f.value for f in IcubFrame)
+#: ``--version``: the seed's 2008 tables, then iKin's hardware versions.
+VERSIONS = ("2008", *IKIN_VERSIONS)
+#: ``--torso``: frozen (the seed's experiments) or free.
+TORSO_MODES = tuple(m.value for m in TorsoMode)
+
+RAW = argparse.RawDescriptionHelpFormatter
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with a one-line error (exit code 2), as the rest of the command line."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def add_command(subparsers, name: str, help: str, examples: Sequence[str], **kwargs) -> argparse.ArgumentParser:
+    """A subcommand whose ``--help`` ends with its examples (each a command line without ``icubkin``)."""
+    epilog = "examples:\n" + "".join(f"  icubkin {e}\n" for e in examples)
+    return subparsers.add_parser(name, help=help, epilog=epilog, formatter_class=RAW, **kwargs)
+
+
+def add_frame(p: argparse.ArgumentParser, what: str = "the base frame of the model") -> None:
+    p.add_argument(
+        "--frame",
+        default=IcubFrame.ROOT.value,
+        choices=FRAMES,
+        help=f"{what}: root (x backward, y right, z up; default), seed (Appendix A), webots",
+    )
+
+
+def add_json(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="machine-readable output (one JSON object)")
+
+
+def value(text: str) -> float:
+    """A joint value from text: radians (or metres), or degrees with a ``deg`` suffix."""
+    t = text.strip().lower()
+    if t.endswith("deg"):
+        return float(np.deg2rad(float(t[:-3])))
+    return float(t)
+
+
+def finite(values: Sequence[str], what: str) -> list[float]:
+    """:func:`value` of each text, refusing NaN and infinity (``what`` names the option)."""
+    out = [value(v) for v in values]
+    if not all(np.isfinite(out)):
+        raise IcubkinError(f"{what} has NaN or infinite values: {' '.join(values)}")
+    return out
+
+
+def configuration(robot, assignments: Sequence[str], vector: str | None, default=0.0) -> np.ndarray:
+    """q (nq,) of a chain or tree from ``name=value`` assignments or a comma-separated ``--q`` vector.
+
+    Joints not assigned take ``default`` (a number or a (nq,) vector). Unknown names, NaN and a
+    vector of the wrong length raise :class:`~icubkin.errors.IcubkinError` subclasses (exit code 2).
+    """
+    if vector is not None:
+        values = [value(v) for v in vector.split(",") if v.strip()]
+        if len(values) != robot.nq:
+            raise IcubkinError(
+                f"--q has {len(values)} values; the chain has {robot.nq} joints: {', '.join(robot.joint_names)}"
+            )
+        return robot.q_from_dict(dict(zip(robot.joint_names, values)))  # the same NaN check as by name
+    named = {}
+    for a in assignments:
+        if "=" not in a:
+            raise IcubkinError(f"joint values are name=value, got {a!r}")
+        name, v = a.split("=", 1)
+        named[name.strip()] = value(v)
+    return robot.q_from_dict(named, default=default)
+
+
+def error_line(exc: Exception) -> str:
+    """The message printed after ``icubkin: error:`` (a KeyError's repr is a bare quoted name)."""
+    if isinstance(exc, KeyError) and not isinstance(exc, IcubkinError):
+        return f"unknown name {exc}"
+    return str(exc)
