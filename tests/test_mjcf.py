@@ -1,10 +1,12 @@
 """MJCF export: the file, MuJoCo loading it, and body poses equal to icubkin's segment poses."""
 
+import ast
 import importlib.util
 import math
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,21 +14,74 @@ import pytest
 import icubkin
 from icubkin import Joint, Segment, Tree, spatial
 from icubkin.io import mjcf
-from icubkin.robots.icub.webots import webots_tree
+from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame
+from icubkin.robots.icub.webots import VARIANTS, webots_tree
 
 FRAMES = ["root", "seed", "webots"]
 
 
 def test_importing_icubkin_and_the_exporter_does_not_import_mujoco():
-    code = ("import sys, icubkin, icubkin.io.mjcf, icubkin.sim, icubkin.sim.circle, icubkin.cli_sim;"
-            "icubkin.io.mjcf.icub_mjcf(); assert 'mujoco' not in sys.modules, 'mujoco imported'")
+    code = ("import sys, icubkin, icubkin.io.mjcf, icubkin.sim, icubkin.sim.circle, icubkin.cli;"
+            "icubkin.io.mjcf.icub_mjcf(icubkin.icub()); assert 'mujoco' not in sys.modules, 'mujoco imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_icubkin_export_mjcf_does_not_import_mujoco(tmp_path):
+    """`icubkin export mjcf -o FILE` (and its alias), run as a program: the file is written, MuJoCo never imported."""
+    out = tmp_path / "f.xml"
+    code = ("import sys; from icubkin.cli import main;"
+            f"assert main(['export', 'mjcf', '-o', {str(out)!r}]) == 0;"
+            f"assert main(['export-mjcf', '--webots', 'printed', '-o', {str(out) + '2'!r}]) == 0;"
+            "assert 'mujoco' not in sys.modules, 'mujoco imported'")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+    assert ET.parse(out).getroot().tag == "mujoco" and ET.parse(str(out) + "2").getroot().tag == "mujoco"
+
+
+def test_the_exporter_imports_no_robot():
+    """io sits below robots: the MJCF writer takes the tree it is given (robots, sim and the CLI build it)."""
+    source = Path(mjcf.__file__).read_text()
+    imported = [n.module or "" for n in ast.walk(ast.parse(source)) if isinstance(n, ast.ImportFrom)]
+    imported += [a.name for n in ast.walk(ast.parse(source)) if isinstance(n, ast.Import) for a in n.names]
+    assert imported and not [m for m in imported if "robots" in m or "sim" in m.split(".")], imported
+
+
+def _all_icub_trees(frame):
+    return [icubkin.icub(frame), icubkin.icub(frame, floating_base=True), icubkin.icub(frame, version="v2.5"),
+            icubkin.icub(frame, version="v1")] + [webots_tree(v, frame) for v in VARIANTS]
+
+
+@pytest.mark.parametrize("frame", FRAMES)
+def test_up_and_forward_are_read_from_any_icub_tree(frame):
+    """Exactly the frame's axes (docs/frames.md): up = the seed's z, forward = the seed's -y, in that frame."""
+    R = FRAME_ROTATIONS[IcubFrame(frame)]
+    for tree in _all_icub_trees(frame):
+        up, forward = mjcf.icub_directions(tree)
+        assert np.array_equal(up, R @ [0.0, 0.0, 1.0]) and np.array_equal(forward, R @ [0.0, -1.0, 0.0])
+        style = mjcf.icub_style(tree)
+        assert style.up == tuple(up) and style.forward == tuple(forward)
+
+
+def test_the_old_frame_argument_still_works_and_says_it_is_not_needed():
+    tree = icubkin.icub("webots")
+    with pytest.warns(DeprecationWarning, match="no longer needed"):
+        old = mjcf.icub_style(tree, "webots")
+    assert mjcf.to_mjcf(tree, old) == mjcf.to_mjcf(tree, mjcf.icub_style(tree))
+
+
+def test_explicit_directions_win_and_a_tree_without_icub_names_is_refused():
+    tree = icubkin.icub()
+    style = mjcf.icub_style(tree, up=(1.0, 0.0, 0.0), forward=(0.0, 0.0, 1.0))
+    assert style.up == (1.0, 0.0, 0.0) and style.forward == (0.0, 0.0, 1.0)
+    arm = Tree("base").add_chain([Segment("a", Joint.rot_z("j"), spatial.translation(0, 0, 0.1))], "base")
+    with pytest.raises(icubkin.ModelError, match="pass up= and forward="):
+        mjcf.icub_style(arm)
+    assert mjcf.icub_style(arm, up=(0, 0, 1), forward=(1, 0, 0)).up == (0.0, 0.0, 1.0)
 
 
 @pytest.mark.parametrize("floating", [False, True])
 def test_the_file_has_a_body_per_segment_and_a_servo_per_joint(floating):
     tree = icubkin.icub(floating_base=floating)
-    xml = mjcf.icub_mjcf(floating_base=floating)
+    xml = mjcf.icub_mjcf(tree)
     root = ET.fromstring(xml)
     parent_of = {c.get("name"): p.get("name") for p in root.iter() for c in p if c.tag == "body"}
     assert sorted(parent_of) == sorted({"root", *mjcf.body_segments(tree)})
@@ -94,13 +149,13 @@ def _worst_pose_error(mujoco, tree, xml, n=1000, seed=7):
 def test_every_body_pose_equals_the_segment_pose(mujoco, frame, floating):
     """1000 random configurations, every segment, positions [m] and rotation entries, <= 1e-9."""
     tree = icubkin.icub(frame=frame, floating_base=floating)
-    assert _worst_pose_error(mujoco, tree, mjcf.icub_mjcf(frame, floating)) <= 1e-9
+    assert _worst_pose_error(mujoco, tree, mjcf.icub_mjcf(tree)) <= 1e-9
 
 
 @pytest.mark.parametrize("variant", ["printed", "corrected"])
 def test_the_webots_model_exports_too(mujoco, variant):
     tree = webots_tree(variant, "webots")
-    xml = mjcf.to_mjcf(tree, mjcf.icub_style(tree, "webots"))
+    xml = mjcf.to_mjcf(tree, mjcf.icub_style(tree))
     assert _worst_pose_error(mujoco, tree, xml, n=200) <= 1e-9
 
 
@@ -126,9 +181,7 @@ def test_any_tree_offsets_prismatic_unlimited_and_off_origin_axes(mujoco):
 
 @pytest.mark.parametrize("frame", FRAMES)
 def test_gravity_points_down_in_every_frame_and_the_servos_are_sane(mujoco, frame):
-    m = mujoco.MjModel.from_xml_string(mjcf.icub_mjcf(frame))
-    from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame
-
+    m = mujoco.MjModel.from_xml_string(mjcf.icub_mjcf(icubkin.icub(frame)))
     up = FRAME_ROTATIONS[IcubFrame(frame)] @ np.array([0.0, 0.0, 1.0])
     np.testing.assert_allclose(m.opt.gravity, -9.81 * up)
     assert m.nu == 37 and np.all(m.actuator_gainprm[:, 0] > 0) and np.all(m.actuator_biasprm[:, 2] < 0)
@@ -138,13 +191,25 @@ def test_gravity_points_down_in_every_frame_and_the_servos_are_sane(mujoco, fram
     assert {m.camera(i).name for i in range(m.ncam)} == {"front", "side", "close"}
 
 
+@pytest.mark.parametrize("command", [["export", "mjcf"], ["export-mjcf"]], ids=["export mjcf", "export-mjcf"])
+def test_cli_export_loads_in_mujoco_with_the_tree_poses(mujoco, tmp_path, capsys, command):
+    from icubkin import cli
+
+    out = tmp_path / "sub" / "icub.xml"
+    assert cli.main([*command, "--frame", "webots", "--floating-base", "-o", str(out)]) == 0
+    assert "floating base" in capsys.readouterr().out
+    tree = icubkin.icub("webots", floating_base=True)
+    assert mujoco.MjModel.from_xml_path(str(out)).njnt == 38
+    assert _worst_pose_error(mujoco, tree, out.read_text(), n=50) <= 1e-9
+
+
 def test_cli_export(mujoco, tmp_path, capsys):
     from icubkin import cli
 
     out = tmp_path / "sub" / "icub.xml"
-    assert cli.main(["export-mjcf", "--frame", "webots", "--floating-base", "-o", str(out)]) == 0
+    assert cli.main(["export", "mjcf", "--version", "v2.5", "-o", str(out)]) == 0
     m = mujoco.MjModel.from_xml_string(out.read_text())
-    assert m.njnt == 38 and "floating base" in capsys.readouterr().out
+    assert m.nu == icubkin.icub(version="v2.5").nq and "iKin v2.5" in capsys.readouterr().out
     assert cli.main(["export-mjcf", "--webots", "printed", "-o", str(tmp_path / "w.xml")]) == 0
     assert mujoco.MjModel.from_xml_string((tmp_path / "w.xml").read_text()).nu == 37
     capsys.readouterr()
