@@ -43,7 +43,7 @@ TREE_TIPS = ("r_hand", "l_foot", "head")
 # (model, tip): a tree's model with each tip named, and a chain's model with the tip omitted
 CASES = [pytest.param("tree", tip, id=f"tree-{tip}") for tip in TREE_TIPS] + [pytest.param("chain", None, id="chain")]
 
-ULPS = dict(rtol=0, atol=1e-15)  # batch kernels are compiled apart from the one-configuration ones
+ULPS = {"rtol": 0, "atol": 1e-15}  # batch kernels are compiled apart from the one-configuration ones
 SHAPES = array_shapes(min_dims=0, max_dims=3, min_side=0, max_side=3)  # includes () and empty batches
 seeds = st.integers(0, 2**32 - 1)
 LAYOUTS = ("c", "strided", "fortran", "list")
@@ -100,8 +100,15 @@ def test_fk_and_jacobian_batches(model, tip, shape, seed, layout):
     np.testing.assert_array_equal(T, icubkin.fk(model, np.ascontiguousarray(Q), tip))
     np.testing.assert_array_equal(J, icubkin.jacobian(model, np.ascontiguousarray(Q), tip))
     flat = elements(Q, shape, (n,))
-    for k, (qk, Tk, Jk, Jpk, Tpk) in enumerate(zip(flat, elements(T, shape, (4, 4)), elements(J, shape, (6, n)),
-                                                      elements(Jp, shape, (6, n)), elements(Tp, shape, (4, 4)))):
+    for k, (qk, Tk, Jk, Jpk, Tpk) in enumerate(
+        zip(
+            flat,
+            elements(T, shape, (4, 4)),
+            elements(J, shape, (6, n)),
+            elements(Jp, shape, (6, n)),
+            elements(Tp, shape, (4, 4)),
+        )
+    ):
         one_T = icubkin.fk(model, np.array(qk), tip)
         one_J = icubkin.jacobian(model, np.array(qk), tip)
         assert one_T.shape == (4, 4) and one_J.shape == (6, n)
@@ -200,8 +207,10 @@ def test_data_of_another_model_is_refused(model, other):
         icubkin.fk(CHAIN_MODEL, CHAIN_MODEL.neutral(), data=icubkin.Data(CHAIN_MODEL.path()))
 
 
-@pytest.mark.xfail(strict=True, reason="icubkin.ik.ik drops data= for the default method: ik/api.py calls "
-                                       "solve_default(...) without data=data")
+@pytest.mark.xfail(
+    strict=True,
+    reason="icubkin.ik.ik drops data= for the default method: ik/api.py calls solve_default(...) without data=data",
+)
 def test_ik_data_holds_the_answer():
     d = icubkin.Data(CHAIN_MODEL)
     q0 = CHAIN_MODEL.clip(CHAIN_MODEL.neutral())
@@ -212,8 +221,10 @@ def test_ik_data_holds_the_answer():
     np.testing.assert_array_equal(res.q, icubkin.ik.ik(CHAIN_MODEL, target, q0).q)
 
 
-@pytest.mark.xfail(strict=True, reason="icubkin.ik.ik drops data= for the default method, so a Data made for "
-                                       "another model is not refused")
+@pytest.mark.xfail(
+    strict=True,
+    reason="icubkin.ik.ik drops data= for the default method, so a Data made for another model is not refused",
+)
 def test_ik_data_of_another_model_is_refused():
     q0 = CHAIN_MODEL.clip(CHAIN_MODEL.neutral())
     target = icubkin.fk(CHAIN_MODEL, q0)
@@ -224,8 +235,11 @@ def test_ik_data_of_another_model_is_refused():
 # --- IK --------------------------------------------------------------------------------------------------------
 
 IK_SHAPES = array_shapes(min_dims=0, max_dims=3, min_side=1, max_side=2)  # at most 8 problems: seconds
-IK_CASES = [pytest.param("chain", None, id="chain"), pytest.param("tree", ("r_hand",), id="tree-r_hand"),
-            pytest.param("tree", ("r_hand", "l_foot"), id="tree-r_hand+l_foot")]
+IK_CASES = [
+    pytest.param("chain", None, id="chain"),
+    pytest.param("tree", ("r_hand",), id="tree-r_hand"),
+    pytest.param("tree", ("r_hand", "l_foot"), id="tree-r_hand+l_foot"),
+]
 
 
 def _targets(model, tips, Q):
@@ -302,9 +316,12 @@ def test_ik_friendly_views_equal_the_free_function(shape):
         _same_result(ROBOT.ik(targets, qt0, method="nr_jl"), icubkin.ik.ik(TREE, targets, qt0, method="nr_jl"))
 
 
-@pytest.mark.xfail(strict=True, reason="ik(tree, {tip: (..., 4, 4)}, method='nr_jl') raises ShapeError 'kdl_tree_nr_jl "
-                                       "takes one 4x4 pose per tip', though ik's docstring promises batch axes for "
-                                       "every method (the chain's KDL methods loop over a batch)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="ik(tree, {tip: (..., 4, 4)}, method='nr_jl') raises ShapeError 'kdl_tree_nr_jl "
+    "takes one 4x4 pose per tip', though ik's docstring promises batch axes for "
+    "every method (the chain's KDL methods loop over a batch)",
+)
 def test_tree_nr_jl_takes_a_batch():
     Qt = random_q(TREE, (2,), 23)
     targets = {t: icubkin.fk(TREE, Qt, t) for t in ("r_hand", "l_foot")}
@@ -323,6 +340,7 @@ def _same_result(a, b):
 
 
 # --- velocity IK -----------------------------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("model, tip", CASES)
 @settings(max_examples=25, deadline=None)
