@@ -72,12 +72,6 @@ def test_bad_budget_for_the_other_kdl_methods(option, value):
             CHAIN.ik(TARGET, Q0, method=method, **{option: value})
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="default method with max_iter=0: the kernel never evaluates q0, so the "
-    "result's pos_error/rot_error are uninitialised memory (0 and ~5e-323) and a "
-    "target already met at q0 reports success=False",
-)
 def test_a_zero_budget_reports_the_errors_at_q0():
     res = CHAIN.ik(TARGET, Q0, max_iter=0)
     kdl = CHAIN.ik(TARGET, Q0, max_iter=0, method="nr")  # KDL's reading: q0 and its true errors
@@ -141,15 +135,6 @@ def test_q_that_is_not_real_numbers(robot, kind):
         view.fk(q) if robot == "chain" else view.fk(q, tip)
 
 
-_KDL_Q0 = pytest.mark.xfail(
-    strict=True,
-    reason="the chain's KDL methods read q0 with np.asarray(q0, float64) "
-    "(ik/kdl.py _inputs): a complex q0 is cast (imaginary part "
-    "dropped, ComplexWarning), None becomes NaN ('q0 holds NaN or "
-    "infinity'), a string raises numpy's ValueError",
-)
-
-
 @pytest.mark.parametrize("kind", list(BAD_Q))
 @pytest.mark.parametrize(
     "robot, method",
@@ -157,9 +142,9 @@ _KDL_Q0 = pytest.mark.xfail(
         ("chain", "default"),
         ("tree", "default"),
         ("tree", "nr_jl"),
-        pytest.param("chain", "nr_jl", marks=_KDL_Q0),
-        pytest.param("chain", "nr", marks=_KDL_Q0),
-        pytest.param("chain", "lma", marks=_KDL_Q0),
+        ("chain", "nr_jl"),
+        ("chain", "nr"),
+        ("chain", "lma"),
     ],
 )
 def test_q0_that_is_not_real_numbers(robot, method, kind):
@@ -180,22 +165,11 @@ def test_complex_target(method):
         CHAIN.ik(TARGET.astype(complex), Q0, method=method)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ik_velocity reads the twist with np.asarray(twist, float64) "
-    "(ik/velocity.py solve_velocity): a complex twist is cast with a "
-    "ComplexWarning and answered",
-)
 def test_complex_twist():
     with raises(DTypeError, r"twist is complex"):
         CHAIN.ik_velocity(Q0, TWIST + 0.5j)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ik_velocity reads the twist with np.asarray(twist, float64): None "
-    "becomes NaN and the error says 'twist holds NaN or infinity'",
-)
 def test_twist_holding_none():
     with raises(DTypeError, r"twist holds None"):
         CHAIN.ik_velocity(Q0, [0.0] * 5 + [None])
@@ -351,11 +325,6 @@ def test_all_zero_joint_weights_met_with_nr_jl():
     np.testing.assert_array_equal(res.q, q_in)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="nr_jl (chain and tree) runs its 100 iterations with all-zero joint weights "
-    "and returns success=False ('iteration limit') instead of refusing them",
-)
 @pytest.mark.parametrize("robot", ["chain", "tree"])
 def test_all_zero_joint_weights_unmet_are_refused_by_nr_jl(robot):
     with raises(ModelError, r"joint weights are all zero"):
@@ -383,10 +352,6 @@ def test_bad_sample_counts(robot):
 # --- URDF sources --------------------------------------------------------------------------------------------
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="io/urdf.py _read_source treats '' as Path('') == Path('.'), a directory: the error says '. is not a file'",
-)
 @pytest.mark.parametrize("read", [icubkin.load_urdf, icubkin.read_urdf], ids=["load_urdf", "read_urdf"])
 def test_an_empty_urdf_source_says_it_is_empty(read):
     with raises(UrdfError, r"empty"):

@@ -207,10 +207,6 @@ def test_data_of_another_model_is_refused(model, other):
         icubkin.fk(CHAIN_MODEL, CHAIN_MODEL.neutral(), data=icubkin.Data(CHAIN_MODEL.path()))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="icubkin.ik.ik drops data= for the default method: ik/api.py calls solve_default(...) without data=data",
-)
 def test_ik_data_holds_the_answer():
     d = icubkin.Data(CHAIN_MODEL)
     q0 = CHAIN_MODEL.clip(CHAIN_MODEL.neutral())
@@ -221,10 +217,6 @@ def test_ik_data_holds_the_answer():
     np.testing.assert_array_equal(res.q, icubkin.ik.ik(CHAIN_MODEL, target, q0).q)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="icubkin.ik.ik drops data= for the default method, so a Data made for another model is not refused",
-)
 def test_ik_data_of_another_model_is_refused():
     q0 = CHAIN_MODEL.clip(CHAIN_MODEL.neutral())
     target = icubkin.fk(CHAIN_MODEL, q0)
@@ -316,12 +308,6 @@ def test_ik_friendly_views_equal_the_free_function(shape):
         _same_result(ROBOT.ik(targets, qt0, method="nr_jl"), icubkin.ik.ik(TREE, targets, qt0, method="nr_jl"))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="ik(tree, {tip: (..., 4, 4)}, method='nr_jl') raises ShapeError 'kdl_tree_nr_jl "
-    "takes one 4x4 pose per tip', though ik's docstring promises batch axes for "
-    "every method (the chain's KDL methods loop over a batch)",
-)
 def test_tree_nr_jl_takes_a_batch():
     Qt = random_q(TREE, (2,), 23)
     targets = {t: icubkin.fk(TREE, Qt, t) for t in ("r_hand", "l_foot")}

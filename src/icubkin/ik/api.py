@@ -29,6 +29,7 @@ not use raises :class:`~icubkin.errors.ModelError`; it is never dropped silently
 from __future__ import annotations
 
 from collections.abc import Mapping
+from functools import partial
 from enum import Enum
 from typing import Any
 
@@ -120,7 +121,7 @@ def ik(model, targets, q0=None, *, method: IKMethod | str = IKMethod.DEFAULT, ta
         return solve_default(model, tips, poses, q0, tws, weights,
                              tol_pos=1e-5 if tol_p is None else tol_p, tol_rot=1e-4 if tol_r is None else tol_r,
                              max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
-                             seed=0 if seed is _UNSET else options.seed_value(seed))
+                             seed=0 if seed is _UNSET else options.seed_value(seed), data=data)
     if data is not None:
         raise ModelError(f"method {m.value!r} does not use data (only the default method does)")
     return _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen, tol_p, tol_r, iters,
@@ -142,6 +143,8 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
     from . import kdl
 
     q0 = model.clip(model.neutral()) if q0 is None else q0
+    if (joint_weights is not None or frozen) and not weights.any():
+        _refuse_frozen(model, tips, poses, q0, 1e-6 if tol_p is None else tol_p, 1e-6 if tol_r is None else tol_r)
     if len(tips) > 1 or model.kind is ModelKind.TREE:
         if m is not IKMethod.NR_JL:
             raise ModelError(f"several tips (a tree) support method 'default' and 'nr_jl' "
@@ -156,10 +159,10 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
         tw = None
         if task_weights is not None:
             tw = np.concatenate([task_weight_vector(w) for w in _task_weights(task_weights, tips)])
-        return kdl_tree_nr_jl(model, dict(zip(tips, poses)), q0, maxiter=100 if iters is None else iters,
-                              eps=1e-6 if tol_p is None else tol_p, lam=float(vel.get("lam", 0.0)),
-                              joint_weights=None if joint_weights is None and not frozen else weights,
-                              task_weights=tw)
+        solve = partial(kdl_tree_nr_jl, model, maxiter=100 if iters is None else iters,
+                        eps=1e-6 if tol_p is None else tol_p, lam=float(vel.get("lam", 0.0)),
+                        joint_weights=None if joint_weights is None and not frozen else weights, task_weights=tw)
+        return _each_target(model, tips, poses, q0, solve)
     if m is IKMethod.LMA:
         _refuse(m, given, {"tol_pos", "max_iter"})
         if joint_weights is not None or frozen:
@@ -180,6 +183,39 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
     eps = (1e-6 if tol_p is None else tol_p, 1e-6 if tol_r is None else tol_r)
     solver = kdl.kdl_nr if m is IKMethod.NR else kdl.kdl_nr_jl
     return solver(model, poses[0], q0, maxiter=100 if iters is None else iters, eps=eps, velocity=vel)
+
+
+def _each_target(model, tips, poses, q0, solve) -> IKResult:
+    """KDL's tree solver takes one pose per tip: a batch is solved target by target (batch axes broadcast)."""
+    from ..options import real_array
+    from ..spatial import check_frame
+
+    frames = [check_frame(p, f"target of {t!r}", tol=1e-6) for t, p in zip(tips, poses)]
+    q0 = real_array(q0, "q0")
+    try:
+        batch = np.broadcast_shapes(*(f.shape[:-2] for f in frames), q0.shape[:-1])
+    except ValueError:
+        raise ShapeError("the targets' and q0's batch shapes do not broadcast") from None
+    if batch == ():
+        return solve(dict(zip(tips, frames)), q0)
+    F = [np.broadcast_to(f, batch + (4, 4)).reshape(-1, 4, 4) for f in frames]
+    Q0 = np.broadcast_to(q0, batch + (model.nq,)).reshape(-1, model.nq)
+    results = [solve({t: f[b] for t, f in zip(tips, F)}, Q0[b]) for b in range(len(Q0))]
+    return IKResult.build(np.array([r.q for r in results]).reshape(-1, model.nq), [r.success for r in results],
+                          [r.pos_error for r in results], [r.rot_error for r in results],
+                          [r.iterations for r in results], [r.reason for r in results], batch)
+
+
+def _refuse_frozen(model, tips, poses, q0, tol_p: float, tol_r: float) -> None:
+    """All joint weights 0: nothing may move, which is an error unless every target is met at q0."""
+    from ..kinematics import fk
+    from .result import pose_errors
+
+    for t, p in zip(tips, poses):
+        pos, rot = pose_errors(fk(model, q0, t), p)
+        if np.any(pos > tol_p) or np.any(rot > tol_r):
+            raise ModelError(f"the joint weights are all zero: no joint may move, and the target of {t!r} is not "
+                             "met at q0")
 
 
 def ik_velocity(model, q, twist, *, lam: float = 0.0, joint_weights=None, task_weights=None,

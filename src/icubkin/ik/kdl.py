@@ -183,7 +183,7 @@ def _inputs(chain, target, q0):
     T = spatial.check_frame(target, "target")
     batch = T.shape[:-2]
     n = chain.nq
-    q = np.asarray(q0, dtype=np.float64)
+    q = options.real_array(q0, "q0")
     if q.ndim == 0 or q.shape[-1] != n:
         raise ShapeError(f"q0 must have shape (..., {n}) for this chain's {n} joints, got {q.shape}")
     if not np.all(np.isfinite(q)):

@@ -170,7 +170,7 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
 
 
 def _null_vector(v, n: int, what: str, nonneg: bool = False) -> np.ndarray:
-    a = np.asarray(v, dtype=np.float64)
+    a = real_array(v, what)
     if a.ndim == 0 or a.shape[-1] != n:
         raise ShapeError(f"{what} must have shape (..., {n}), got {a.shape}")
     _finite(a, what)
@@ -211,12 +211,12 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
     """
     if method not in METHODS:
         raise ModelError(f"unknown velocity IK method {method!r}; expected one of {', '.join(METHODS)}")
-    J = np.asarray(J, dtype=np.float64)
+    J = real_array(J, "J")
     if J.ndim < 2 or J.shape[-2] != 6:
         raise ShapeError(f"J must have shape (..., 6, n), got {J.shape}")
     n = J.shape[-1]
     _finite(J, "J")
-    v = np.asarray(twist, dtype=np.float64)
+    v = real_array(twist, "twist")
     if v.ndim < 1 or v.shape[-1] != 6:
         raise ShapeError(f"twist must have shape (..., 6), got {v.shape}")
     _finite(v, "twist")

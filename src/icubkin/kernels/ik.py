@@ -219,6 +219,11 @@ def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
     o += n
     qn = work[o:o + n]
     q[:] = q0
+    if max_iter <= 0:  # no iteration: the answer is q0, with its true errors
+        _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs)
+        q_out[:] = q
+        errs_out[:, :] = errs
+        return (CONVERGED if _converged(errs, tol_p, tol_r) else MAX_ITERATIONS), 0
     state = np.uint64(seed)
     best_E = np.inf
     total = 0

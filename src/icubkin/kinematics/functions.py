@@ -17,11 +17,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ShapeError
 from ..model.compiled import Model
 from .data import Data
 from .evaluate import Bound, bound, jacobian_tip
 from .evaluate import fk_all as _fk_all
 from .evaluate import fk_tip
+from .inputs import as_float
 
 __all__ = ["fk", "jacobian", "fk_all", "bound", "Bound", "Data"]
 
@@ -31,7 +33,7 @@ def fk(model: Model, q, tip: str | None = None, *, data: Data | None = None) -> 
     path = model.path(tip)
     if data is None:
         return bound(path).fk(q)
-    return fk_tip(path, q, out=data.for_model(model).T)
+    return fk_tip(path, _one(q, model), out=data.for_model(model).T)
 
 
 def jacobian(model: Model, q, tip: str | None = None, *, with_pose: bool = False, data: Data | None = None):
@@ -44,7 +46,16 @@ def jacobian(model: Model, q, tip: str | None = None, *, with_pose: bool = False
     path = model.path(tip)
     if data is None:
         return bound(path).jacobian(q, with_pose)
-    return jacobian_tip(path, q, with_pose, out=data.for_model(model).J)
+    return jacobian_tip(path, _one(q, model), with_pose, out=data.for_model(model).J)
+
+
+def _one(q, model: Model) -> np.ndarray:
+    """``q`` as one configuration: ``data=`` holds one answer, a batch allocates its own."""
+    a = as_float(q)
+    if a.ndim != 1:
+        raise ShapeError(f"with data=, q must be one configuration ({model.nq},), got shape {a.shape}; "
+                         "a batch allocates its own answer (leave data out)")
+    return a
 
 
 def fk_all(model: Model, q) -> np.ndarray:

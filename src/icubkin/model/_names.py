@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from .. import options
+from ..options import real_array
 from ..errors import DuplicateNameError, JointLimitError, NonFiniteError, ShapeError, UnknownNameError
 from .joint import Joint
 from .segment import Segment
@@ -172,11 +173,15 @@ class JointSet:
         return np.minimum(np.maximum(np.asarray(q, dtype=np.float64), self.lower), self.upper)
 
     def check_limits(self, q, tol: float = 0.0) -> None:
-        """Raise :class:`~icubkin.errors.JointLimitError` for the first joint of ``q`` (nq,) outside its limits."""
-        q = np.asarray(q, dtype=np.float64)
-        for name, v, lo, up in zip(self.joint_names, q.tolist(), self.lower.tolist(), self.upper.tolist()):
-            if not lo - tol <= v <= up + tol:
-                raise JointLimitError(name, v, lo, up)
+        """Raise :class:`~icubkin.errors.JointLimitError` for the first joint of ``q`` (..., nq) outside its limits."""
+        q = real_array(q, "q")
+        if q.shape[-1:] != (self.nq,):
+            raise ShapeError(f"q must have shape (..., {self.nq}), got {q.shape}")
+        bad = ~((q >= self.lower - tol) & (q <= self.upper + tol))
+        if bad.any():
+            k = np.argwhere(bad)[0]
+            j = int(k[-1])
+            raise JointLimitError(self.joint_names[j], float(q[tuple(k)]), float(self.lower[j]), float(self.upper[j]))
 
     def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
         """Uniform random configurations within the limits, (n, nq) or (nq,); unlimited joints in [-pi, pi]."""

@@ -127,7 +127,7 @@ class Simulation:
             tree = icub(frame=frame, floating_base=floating_base)
         self.tree = tree
         self.frame = frame
-        style = (mjcf.icub_style(tree, frame) if _looks_like_icub(tree) else None) if xml is None else None
+        style = (mjcf.icub_style(tree) if _looks_like_icub(tree) else None) if xml is None else None
         if xml is None:
             xml = mjcf.to_mjcf(tree, style, **mjcf_options)
         self.xml = xml
