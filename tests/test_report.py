@@ -4,7 +4,6 @@ Every test runs something small and checks its outcome; nothing depends on the w
 """
 
 import base64
-import dataclasses
 import importlib.util
 import io
 import os
@@ -16,36 +15,41 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from icubkin import cli  # noqa: E402
-from icubkin.report import experiments as E  # noqa: E402
+from icubkin import cli, sim  # noqa: E402
+from icubkin.report import common as C  # noqa: E402
 from icubkin.report import render  # noqa: E402
 from icubkin.report import reproduce as R  # noqa: E402
-from icubkin.report import sim_circle as S  # noqa: E402
+from icubkin.report.experiments import circle_controller as CC  # noqa: E402
+from icubkin.report.experiments import circle_ik as CI  # noqa: E402
+from icubkin.report.experiments import orientation, out_of_reach, reach, reach_claims, torso, tree  # noqa: E402
+from icubkin.report.experiments import sim_circle as S  # noqa: E402
+from icubkin.report.experiments.fk import fk_experiment  # noqa: E402
 from icubkin.report.progress import Progress  # noqa: E402
+from icubkin.robots.icub import poses  # noqa: E402
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 # --- the choices ------------------------------------------------------------------------------
 def test_goal_is_reachable_within_the_limits_in_front_of_the_right_hand():
-    a = E.arm()
-    q = a.q_from_dict(E.REACH_POSE)
+    a = C.arm()
+    q = a.q_from_dict({f"r_{k}": v for k, v in poses.REACH_ARM.items()})   # not clipped
     assert np.all((q >= a.lower) & (q <= a.upper))
-    p = E.reach_goal()[:3, 3]
+    p = poses.reach_goal(C.arm())[:3, 3]
     assert p[0] < -0.15 and p[1] > 0.05          # in front (-x) and to the right (+y) in the root frame
 
 
 def test_seed_circle_lies_on_the_circle_with_the_goal_orientation():
-    c = E.seed_circle(n=12, radius=0.05)
+    c = poses.seed_circle(C.arm(), n=12, radius=0.05)
     d = np.linalg.norm(c.points - c.center, axis=1)
     np.testing.assert_allclose(d, 0.05, atol=1e-12)
     np.testing.assert_allclose((c.points - c.center) @ c.normal, 0.0, atol=1e-12)
-    np.testing.assert_allclose(c.poses[:, :3, :3], np.broadcast_to(E.reach_goal()[:3, :3], (12, 3, 3)))
+    np.testing.assert_allclose(c.poses[:, :3, :3], np.broadcast_to(poses.reach_goal(C.arm())[:3, :3], (12, 3, 3)))
 
 
 # --- 6.1 / 6.2 --------------------------------------------------------------------------------
 def test_fk_matches_the_seed_printed_frames():
-    fk = E.fk_experiment()
+    fk = fk_experiment()
     assert len(fk.comparisons) == 4
     assert max(c.max_abs_diff for c in fk.comparisons) < 1e-5
     assert fk.chain_vs_tree < 1e-12
@@ -53,30 +57,30 @@ def test_fk_matches_the_seed_printed_frames():
 
 # --- 6.3 reaching -------------------------------------------------------------------------------
 def test_lambda_zero_at_the_singular_start_stays_finite_but_convulses():
-    g = E.reach_grid(lambdas=(0.0,), elbows=(0.0,), solvers=("wdls",), tolerances=(0.1,), max_steps=40,
-                     with_default=False)
+    g = reach.reach_grid(lambdas=(0.0,), elbows=(0.0,), solvers=("wdls",), tolerances=(0.1,), max_steps=40,
+                         with_default=False)
     r = g.run("wdls", 0.1, 0.0, 0.0)
     assert r.finite and np.all(np.isfinite(r.q_final))           # the seed got NaN; KDL 1.5 + our guard do not
-    assert r.sigma_min > E.KDL_EPS and r.damped_steps == 0       # so wdls never switched its damping on
-    assert r.qdot_peak > E.VIOLENT_QDOT and not r.converged      # the "convulsion"
-    assert E.claim_holds(g, r) is True
+    assert r.sigma_min > C.KDL_EPS and r.damped_steps == 0       # so wdls never switched its damping on
+    assert r.qdot_peak > reach_claims.VIOLENT_QDOT and not r.converged   # the "convulsion"
+    assert reach_claims.claim_holds(g, r) is True
 
 
 def test_wdls_lambda_is_inert_where_the_seed_formula_is_not():
-    g = E.reach_grid(lambdas=(0.1, 0.3), elbows=(0.3,), solvers=("wdls", "dls"), tolerances=(0.1,), max_steps=200,
-                     with_default=False)
+    g = reach.reach_grid(lambdas=(0.1, 0.3), elbows=(0.3,), solvers=("wdls", "dls"), tolerances=(0.1,),
+                         max_steps=200, with_default=False)
     assert not g.lambda_has_effect("wdls", 0.1)
     assert g.lambda_has_effect("dls", 0.1)
     assert g.run("dls", 0.1, 0.3, 0.3).pos_error > g.run("dls", 0.1, 0.1, 0.3).pos_error
     assert g.run("wdls", 0.1, 0.1, 0.3).converged
     # the strict tolerance shows what really converges: far tighter than e = 0.1
-    s = E.reach_grid(lambdas=(0.1,), elbows=(0.3,), solvers=("dls",), tolerances=(1e-3,), max_steps=400,
-                     with_default=False).run("dls", 1e-3, 0.1, 0.3)
+    s = reach.reach_grid(lambdas=(0.1,), elbows=(0.3,), solvers=("dls",), tolerances=(1e-3,), max_steps=400,
+                         with_default=False).run("dls", 1e-3, 0.1, 0.3)
     assert s.converged and s.pos_error < 0.005 < g.run("dls", 0.1, 0.1, 0.3).pos_error
 
 
 def test_default_ik_reaches_the_goal_from_the_singular_start():
-    runs = E.default_reach_grid(elbows=(0.0, 0.3))
+    runs = reach.default_reach_grid(elbows=(0.0, 0.3))
     assert len(runs) == 4
     for r in runs:
         assert r.success and r.within_limits and r.pos_error < 1e-4 and r.reason == "converged"
@@ -87,24 +91,24 @@ def test_default_ik_reaches_the_goal_from_the_singular_start():
 # --- 6.3.1 / 6.3.2 -------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def small_circle():
-    return E.seed_circle(n=6)
+    return poses.seed_circle(C.arm(), n=6)
 
 
 def test_controller_circle_budgets_and_limits(small_circle):
     specs = [dict(label="b16", figure="", solver="wdls", lam=0.1, limits=True, budget=16, tolerance=1e-3),
              dict(label="b200", figure="", solver="wdls", lam=0.1, limits=True, budget=200, tolerance=1e-3),
              dict(label="nolim", figure="", solver="wdls", lam=0.1, limits=False, budget=200, tolerance=1e-3)]
-    cc = E.circle_controller(small_circle, specs)
+    cc = CC.circle_controller(small_circle, specs)
     b16, b200, nolim = (cc.by_label(k) for k in ("b16", "b200", "nolim"))
     assert b200.distances.mean() < b16.distances.mean()
     assert b200.converged.all() and b200.max_mm < 2.0
     assert b200.outside == () and len(nolim.outside) > 0          # clamped vs. free to leave the limits
-    assert set(b200.touched_lower + b200.touched_upper) <= set(E.arm().joint_names[3:])
+    assert set(b200.touched_lower + b200.touched_upper) <= set(C.arm().joint_names[3:])
     assert len(b200.reached) == small_circle.n and b200.steps == int(b200.steps_per_point.sum())
 
 
 def test_default_reaches_the_circle_within_limits_where_nr_jl_clamping_does_not(small_circle):
-    ci = E.circle_ik(small_circle)
+    ci = CI.circle_ik(small_circle)
     jl = ci.by_label("NR_JL, limits (Fig. 6.13 a)")
     nl = ci.by_label("NR_JL, no limits (Fig. 6.13 b)")
     df = ci.by_label("default, limits, torso frozen")
@@ -115,7 +119,7 @@ def test_default_reaches_the_circle_within_limits_where_nr_jl_clamping_does_not(
 
 
 def test_out_of_reach_default_says_so():
-    o = E.out_of_reach(beyond=1.0, max_steps=60)
+    o = out_of_reach.out_of_reach(beyond=1.0, max_steps=60)
     d = {r.label: r for r in o.runs}
     for label in ("default, torso frozen", "default, torso free"):
         assert d[label].success is False and d[label].reason == "target out of reach"
@@ -127,7 +131,7 @@ def test_out_of_reach_default_says_so():
 
 # --- future work ------------------------------------------------------------------------------------
 def test_orientation_study(small_circle):
-    o = E.orientation_study(small_circle)
+    o = orientation.orientation_study(small_circle)
     get = {(r.orientation, r.method): r for r in o.runs}
     assert get[("goal", "default, torso free")].fraction_ok == 1.0
     assert get[("position only", "NR_JL (seed's)")].fraction_ok == 1.0
@@ -135,14 +139,14 @@ def test_orientation_study(small_circle):
 
 
 def test_freeing_the_torso_helps():
-    t = E.torso_study((0.08,), n=8)
+    t = torso.torso_study((0.08,), n=8)
     assert t.get(0.08, "default", "free").fraction_ok == 1.0
     assert t.get(0.08, "default", "frozen").fraction_ok < 1.0
     assert t.get(0.08, "nr_jl", "free").fraction_ok > t.get(0.08, "nr_jl", "frozen").fraction_ok
 
 
 def test_tree_ik_beats_chain_ik_on_both_hands():
-    t = E.tree_study(pairs=12, seed=1)
+    t = tree.tree_study(pairs=12, seed=1)
     assert t.success["tree"] >= 0.9
     assert t.success["tree"] > t.success["chains, torso frozen at 0"]
     assert t.torso_mismatch > 1e-3 and t.example_targets.shape == (2, 4, 4)
@@ -151,7 +155,7 @@ def test_tree_ik_beats_chain_ik_on_both_hands():
 # --- the report ------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def quick_results():
-    return R.run_all(E.Settings.quick_settings())
+    return R.run_all(C.Settings.quick_settings())
 
 
 @pytest.fixture(scope="module")
@@ -215,7 +219,7 @@ def test_report_numbers_come_from_the_run(quick_results, report_dir):
     md = (report_dir / "report.md").read_text(encoding="utf-8")
     res = quick_results
     g = res.grid
-    r = g.run("dls", E.SEED_TOLERANCE, 0.2, 0.3)
+    r = g.run("dls", C.SEED_TOLERANCE, 0.2, 0.3)
     assert f"{r.steps} steps, {render.mm(r.pos_error)}" in md
     assert "| tree | " in md and render.pct(res.tree.success["tree"]) in md
     assert f"{res.tree.pairs} random reachable pairs" in md
@@ -242,7 +246,7 @@ def _section(md: str) -> str:
 def test_simulation_section_has_its_figures_and_table(quick_results, report_dir):
     _needs_mujoco()
     x = quick_results.simulation
-    assert x.available and x.trajectory == R.SIM_TRAJECTORY and x.within_limits
+    assert x.available and x.trajectory == S.SIM_TRAJECTORY and x.within_limits
     assert [r.model for r in x.runs] == list(S.MODELS)
     page = (report_dir / "index.html").read_text(encoding="utf-8")
     p = _Refs()
@@ -259,9 +263,7 @@ def test_simulation_section_has_its_figures_and_table(quick_results, report_dir)
     assert f"{render.mm(pr.vs_dh.mean())} / {render.mm(pr.vs_dh.max())}" in sec
     assert f"{render.mm(x.run('dh').settle_error.mean())} / {render.mm(x.run('dh').settle_error.max())}" in sec
     # the plot: metres, the frame named
-    from icubkin.report import figures
-
-    fig = figures.fig_sim_circle(quick_results)
+    fig = S.fig_sim_circle(quick_results)
     labels = [a.get_xlabel() for a in fig.axes] + [a.get_ylabel() for a in fig.axes]
     for axis in ("x", "y", "z"):
         assert any(lab.startswith(f"{axis} [m] ({render.FRAME}") for lab in labels), (axis, labels)
@@ -289,15 +291,13 @@ def test_simulated_dh_model_settles_and_the_printed_webots_model_is_off(quick_re
 
 
 def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
-    from icubkin.sim import _backend
-
     def missing():
-        raise _backend.SimUnavailable("MuJoCo is not installed (No module named 'mujoco'); pip install 'icubkin[sim]'")
+        raise sim.SimUnavailable("MuJoCo is not installed (No module named 'mujoco'); pip install 'icubkin[sim]'")
 
-    monkeypatch.setattr(_backend, "import_mujoco", missing)
-    x = S.sim_circle(E.seed_circle(n=4), np.zeros((4, E.arm().nq)))
+    monkeypatch.setattr(sim, "import_mujoco", missing)   # what the report calls
+    x = S.sim_circle(poses.seed_circle(C.arm(), n=4), np.zeros((4, C.arm().nq)))
     assert not x.available and "not installed" in x.reason
-    res = dataclasses.replace(quick_results, simulation=x)
+    res = quick_results.replace(simulation=x)
     assert render.figure_names(res) == render.FIGURES
     page = render.write_report(res, tmp_path / "rep")
     p = _Refs()
@@ -313,13 +313,14 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
     _needs_mujoco()
     from icubkin.sim import _backend
 
-    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")
-    c = E.seed_circle(n=4)
-    q = E.circle_ik(c).by_label(R.SIM_TRAJECTORY).q
+    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")   # what Simulation.render reads
+    monkeypatch.setattr(sim, "gl_backend", lambda: "disable")        # what the report reads
+    c = poses.seed_circle(C.arm(), n=4)
+    q = CI.circle_ik(c).by_label(S.SIM_TRAJECTORY).q
     x = S.sim_circle(c, q, models=("dh", "printed"), move_time=0.1, hold_time=0.3)
     assert x.available and not x.images and "OpenGL" in x.render_reason
     assert x.run("dh").settle_error.max() < 1e-3 and x.from_dh("printed").min() > 0.01
-    res = dataclasses.replace(quick_results, simulation=x)
+    res = quick_results.replace(simulation=x)
     assert render.figure_names(res) == render.FIGURES + ("sim_circle",)
     render.write_report(res, tmp_path / "rep")
     sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))

@@ -91,7 +91,7 @@ def test_dom_has_every_figure_as_a_data_uri(browser_run):
     dom = r.stdout
     # the figures of this run: every figure of the report, and the MuJoCo section's where it ran
     names = re.findall(r"\]\(figures/(\w+)\.png\)", (browser_run["page"].parent / "report.md").read_text())
-    assert set(render.FIGURES) <= set(names) <= set(render.FIGURES + render.SIM_FIGURES)
+    assert set(render.FIGURES) <= set(names) <= set(render.FIGURES + render.OPTIONAL_FIGURES)
     srcs = re.findall(r'<img[^>]*\ssrc="([^"]*)"', dom)
     assert len(srcs) == len(names)
     assert all(s.startswith("data:image/png;base64,") and len(s) > 10_000 for s in srcs)

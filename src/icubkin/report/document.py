@@ -15,7 +15,7 @@ import html
 import re
 from dataclasses import dataclass, field
 
-__all__ = ["Heading", "Para", "Table", "Figure", "Pre", "Bullets", "to_html", "to_markdown"]
+__all__ = ["Heading", "Para", "Table", "Figure", "Pre", "Bullets", "Block", "to_html", "to_markdown"]
 
 
 # --- the blocks ----------------------------------------------------------------------------------
@@ -54,6 +54,10 @@ class Pre:
 @dataclass
 class Bullets:
     items: list
+
+
+#: One block of a page.
+Block = Heading | Para | Table | Figure | Pre | Bullets
 
 
 # --- the writers ---------------------------------------------------------------------------------

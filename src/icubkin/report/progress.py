@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 
 class Progress:
@@ -61,6 +63,13 @@ class Progress:
             else:
                 print(f"icubkin reproduce: {self.name} done in {elapsed:.1f} s", file=self.stream, flush=True)
         return elapsed
+
+    @contextmanager
+    def stage(self, name: str, total: int = 1) -> Iterator[Progress]:
+        """``with bar.stage(name, total): ...``: :meth:`start`, then :meth:`done` when the block ends."""
+        self.start(name, total)
+        yield self
+        self.done()
 
     def __call__(self) -> None:  # a callable tick for the experiments
         self.advance()
