@@ -22,11 +22,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..control.trajectories import circle
 from ..errors import ModelError, ShapeError
 from ..model.tree import Tree
+from ..robots.icub.poses import REACH_ARM, TorsoMode, backward, reaching_q, torso_weights
 
 __all__ = [
     "REFERENCE_ARM",
+    "reference_q",
     "CircleRun",
     "StepResponse",
     "circle_trajectory",
@@ -37,9 +40,12 @@ __all__ = [
     "step_response",
 ]
 
-#: The arm configuration the default circle is centred on (each arm, radians): forward, elbow bent.
-REFERENCE_ARM = {"shoulder_pitch": -0.5, "shoulder_roll": 0.4, "shoulder_yaw": 0.0, "elbow": 1.2}
-TORSO = ("torso_pitch", "torso_roll", "torso_yaw")
+#: The arm configuration the default circle is centred on (each arm, radians): the seed's reach,
+#: :data:`icubkin.robots.icub.REACH_ARM` (the same object).
+REFERENCE_ARM = REACH_ARM
+#: The tree's (or chain's) q with ``tip``'s arm at the seed's reach, the rest at ``clip(neutral())``:
+#: :func:`icubkin.robots.icub.reaching_q` (the same function).
+reference_q = reaching_q
 
 
 def _icub(frame: str) -> Tree:
@@ -49,31 +55,24 @@ def _icub(frame: str) -> Tree:
 
 
 def _vectors(frame: str) -> tuple[np.ndarray, np.ndarray]:
+    """The robot's up and forward directions (3,) in ``frame``."""
     from ..robots.icub import FRAME_ROTATIONS, IcubFrame
 
-    R = FRAME_ROTATIONS[IcubFrame(frame)]
-    return R @ np.array([0.0, 0.0, 1.0]), R @ np.array([0.0, -1.0, 0.0])  # up, forward
-
-
-def reference_q(tree: Tree, tip: str = "r_hand") -> np.ndarray:
-    """The tree's q with ``tip``'s arm at :data:`REFERENCE_ARM` (others 0, clipped into the limits)."""
-    side = tip.split("_", 1)[0]
-    q = tree.q_from_dict({f"{side}_{k}": v for k, v in REFERENCE_ARM.items()})
-    return np.clip(q, tree.lower, tree.upper)
+    return FRAME_ROTATIONS[IcubFrame(frame)] @ np.array([0.0, 0.0, 1.0]), -backward(frame)
 
 
 def default_circle(frame: str = "root", tip: str = "r_hand", radius: float = 0.05, n: int = 24) -> np.ndarray:
     """``n`` poses (n, 4, 4) of a circle in a vertical plane facing the robot, in front of the arm.
 
-    The centre and the orientation are those of ``tip`` at :func:`reference_q`; the plane's normal
-    is the robot's forward direction (the seed drew on a plane in front of the iCub).
+    The centre and the orientation are those of ``tip`` at :func:`~icubkin.robots.icub.reaching_q`
+    (the seed drew on a plane in front of the iCub); the plane's normal is the robot's forward
+    direction. :func:`icubkin.robots.icub.seed_circle` takes the backward one: for an even ``n``
+    the same points, run the other way round from the opposite point (the numbers of
+    docs/webots_model.md come from this order).
     """
-    from ..control import circle_poses
-
     tree = _icub(frame)
-    T = tree.fk(reference_q(tree, tip), tip)
-    _, forward = _vectors(frame)
-    return circle_poses(T[:3, 3], radius, forward, T[:3, :3], n)
+    T = tree.fk(reaching_q(tree, tip), tip)
+    return circle(T[:3, 3], radius, -backward(frame), T[:3, :3], n).poses
 
 
 def circle_trajectory(poses, frame: str = "root", tip: str = "r_hand", *, freeze_torso: bool = True, q0=None,
@@ -82,12 +81,10 @@ def circle_trajectory(poses, frame: str = "root", tip: str = "r_hand", *, freeze
 
     The torso is frozen as in the seed (joint weight 0). Returns ``(q, chain, results)``.
     """
-    tree = _icub(frame)
-    chain = tree.chain(tip)
+    chain = _icub(frame).chain(tip)
     if q0 is None:
-        full = reference_q(tree, tip)
-        q0 = np.array([full[tree.joint_names.index(n)] for n in chain.joint_names])
-    weights = {n: 0.0 for n in TORSO if n in chain.joint_names} if freeze_torso else None
+        q0 = reaching_q(chain, tip)
+    weights = torso_weights(chain, TorsoMode.FROZEN if freeze_torso else TorsoMode.FREE)
     out, results, q = [], [], np.asarray(q0, dtype=np.float64)
     for T in np.asarray(poses):
         res = chain.ik(T, q, joint_weights=weights, **ik_options)
@@ -200,8 +197,7 @@ def simulate_circle(poses=None, q=None, *, frame: str = "root", tip: str = "r_ha
         times += [t + move_time, t + move_time + hold_time]
         rows += [Q[k], Q[k]]
         settle.append(t + move_time + hold_time)
-    base = np.clip(np.zeros(sim.tree.nq), sim.tree.lower, sim.tree.upper)
-    sim.reset(base)
+    sim.reset(sim.tree.clip(sim.tree.neutral()))
     log = sim.run_trajectory(times, rows, chain.joint_names, tips=(tip,), log_every=log_every)
     idx = [int(np.argmin(np.abs(log.t - s))) for s in settle]
     simulated = log.tips[tip][idx, :3, 3]
@@ -223,7 +219,8 @@ class StepResponse:
     Attributes:
         t: (S,) time. error: (S,) |tip - kinematic tip of the target|. step: the tip's step length.
         settling_time: from the step until the tip stays within ``band`` of where it ends up.
-        steady_state_error: |tip at the end - kinematic tip of the target|. overshoot: beyond the final value, along the step.
+        steady_state_error: |tip at the end - kinematic tip of the target|. overshoot: beyond the final value,
+        along the step.
     """
 
     t: np.ndarray
@@ -242,7 +239,8 @@ def step_response(q_to=None, q_from=None, *, frame: str = "root", tip: str = "r_
                   sim=None, tree: Tree | None = None) -> StepResponse:
     """Command a step from rest at ``q_from`` to ``q_to`` (full q or ``{joint: value}``) and measure it.
 
-    Defaults: from zeros (clipped into the limits) to :func:`reference_q`. ``band``: the settling
+    Defaults: from ``clip(neutral())`` (zeros clipped into the limits) to
+    :func:`~icubkin.robots.icub.reaching_q`. ``band``: the settling
     band [m], default 2 % of the step (at least 1 mm).
     """
     from .simulation import Simulation
@@ -250,10 +248,9 @@ def step_response(q_to=None, q_from=None, *, frame: str = "root", tip: str = "r_
     if sim is None:
         sim = Simulation(tree, frame=frame, gravity=gravity, gravity_compensation=gravity_compensation)
     tr = sim.tree
-    zero = np.clip(np.zeros(tr.nq), tr.lower, tr.upper)
+    zero = tr.clip(tr.neutral())
     q_from = zero if q_from is None else sim._full_q(q_from, zero)
-    q_to = reference_q(tr, tip) if q_to is None else sim._full_q(q_to, q_from)
-    q_to = np.clip(q_to, tr.lower, tr.upper)
+    q_to = tr.clip(reaching_q(tr, tip) if q_to is None else sim._full_q(q_to, q_from))
     sim.reset(q_from)
     goal = tr.fk(q_to, tip)[:3, 3]
     start = sim.body_pose(tip)[:3, 3]

@@ -9,6 +9,11 @@ block runs MuJoCo and is left as it is (and not checked) where MuJoCo is missing
     python -m icubkin.sim.webots_report --write    # rewrite them in docs/webots_model.md
     python -m icubkin.sim.webots_report --check    # exit 1 when the doc is stale
 
+The doc is a file of icubkin's source tree, not of the installed package:
+:data:`DOC` is found from the current directory or from this package's
+location (a source checkout or an editable install), and ``--doc PATH`` (or
+``update_doc(path)``) names it anywhere else.
+
 Frame: the Webots frame (x to the robot's right, y up, z backward), millimetres and
 degrees; the DH model is ``icubkin.icub(frame="webots")``, the Webots model
 :func:`icubkin.robots.icub.webots.webots_tree`. Both take the same ``q``.
@@ -24,12 +29,32 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import IcubkinError
 from ..robots.icub import icub
 from ..robots.icub import webots as wb
 
-__all__ = ["DOC", "circle_errors", "doc_blocks", "joint_sweeps", "main", "random_errors", "update_doc"]
+__all__ = ["DOC", "find_doc", "circle_errors", "doc_blocks", "joint_sweeps", "main", "random_errors", "update_doc"]
 
-DOC = Path(__file__).resolve().parents[3] / "docs" / "webots_model.md"
+#: The doc's path inside icubkin's source tree.
+DOC_NAME = Path("docs") / "webots_model.md"
+
+
+def find_doc(*starts: Path) -> Path | None:
+    """``docs/webots_model.md`` of the icubkin source tree at or above one of ``starts``, or None.
+
+    A source tree is a folder with a ``pyproject.toml`` beside ``docs/webots_model.md``. Default
+    starts: this package's folder (the tree of the code that runs: a checkout or an editable
+    install), then the current directory (an installed wheel has no docs of its own).
+    """
+    for start in starts or (Path(__file__).resolve().parent, Path.cwd()):
+        for folder in (start, *start.parents):
+            if (folder / DOC_NAME).is_file() and (folder / "pyproject.toml").is_file():
+                return folder / DOC_NAME
+    return None
+
+
+#: docs/webots_model.md of the source tree, where there is one (None for an installed package).
+DOC = find_doc()
 FRAME = "webots"
 TIPS = ("r_hand", "l_hand", "r_foot", "l_foot", "r_eye", "l_eye")
 N_RANDOM, SEED = 1000, 0
@@ -53,12 +78,27 @@ def _bold(text: str, flag: bool) -> str:
 
 
 # --- the numbers ---------------------------------------------------------------------------------------
+def _node_positions(nodes: dict) -> dict[str, np.ndarray]:
+    """Each Servo node's position (3,) at q = 0 [m], Webots frame: its translation chained to its parent's."""
+    pos: dict[str, np.ndarray] = {}
+
+    def at(name: str) -> np.ndarray:
+        if name not in pos:
+            s = nodes[name]
+            pos[name] = (np.zeros(3) if s.parent is None else at(s.parent)) + np.asarray(s.translation, dtype=float)
+        return pos[name]
+
+    for name in nodes:
+        at(name)
+    return pos
+
+
 def joint_points() -> list[dict]:
     """Per joint: each variant's node at q = 0 against the DH joint line (distance [mm], axis angle [deg])."""
     lines = wb.dh_joint_lines()
     rows = []
     nodes = {v: {s.name: s for s in wb.servos(v)} for v in ("printed", "corrected")}
-    pos = {v: wb._absolute({n: (s.translation, s.axis) for n, s in nodes[v].items()}) for v in nodes}
+    pos = {v: _node_positions(nodes[v]) for v in nodes}
     for name in icub(frame=FRAME).joint_names:
         o, a = lines[name]
         row = {"joint": name, "dh_point": o * 1e3}
@@ -99,7 +139,7 @@ def joint_sweeps(variant: str = "printed", steps: int = 41) -> list[tuple[str, f
     """One joint at a time over its range (the others at 0, clipped into the limits): the largest hand errors [mm]."""
     dh = icub(frame=FRAME)
     tv = wb.webots_tree(variant, FRAME)
-    zero = np.clip(np.zeros(dh.nq), dh.lower, dh.upper)
+    zero = dh.clip(dh.neutral())
     rows = []
     names = ["torso_pitch", "torso_roll", "torso_yaw"] + [
         j for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup", "wrist_pitch",
@@ -125,7 +165,7 @@ def seed_figures(variant: str = "printed") -> list[tuple[str, str, float]]:
     cases = [("Figure 6.1", "r_hand", {"r_elbow": 1.85}), ("Figure 6.2", "l_hand", {"r_elbow": 0.1, "l_elbow": 1.85})]
     out = []
     for label, tip, values in cases:
-        q = np.clip(dh.q_from_dict(values), dh.lower, dh.upper)
+        q = dh.clip(dh.q_from_dict(values))
         out.append((label, tip, float(np.linalg.norm(tv.fk(q, tip)[:3, 3] - dh.fk(q, tip)[:3, 3])) * 1e3))
     return out
 
@@ -149,9 +189,7 @@ def circle_errors(tip: str = "r_hand") -> dict:
     """The same joint trajectory (IK of the DH model, torso frozen) drawn by each variant, in millimetres."""
     poses, Q, chain, results = _circle(tip)
     dh = icub(frame=FRAME)
-    full = np.repeat(np.clip(np.zeros(dh.nq), dh.lower, dh.upper)[None], len(Q), axis=0)
-    for k, n in enumerate(chain.joint_names):
-        full[:, dh.joint_names.index(n)] = Q[:, k]
+    full = dh.embed(Q, chain.joint_names)   # the other joints at clip(neutral())
     ref = dh.fk(full, tip)[:, :3, 3]
     c0, r0, n0 = _fit(ref)
     out = {"points": len(Q), "ik_ok": all(bool(r.success) for r in results),
@@ -226,9 +264,10 @@ def _block_circle() -> str:
     for tip in ("r_hand", "l_hand"):
         d = circle_errors(tip)
         c = ", ".join(_fmt(x) for x in d["centre"])
+        err = "below 0.01 mm" if d["ik_err"] < 0.01 else f"up to {_fmt(d['ik_err'], 2)} mm"
         out += [f"**{tip}**: {d['points']} points, radius {_fmt(d['target_radius'])} mm, centre ({c}) mm; "
                 f"IK of the DH model {'converged at every point' if d['ik_ok'] else 'FAILED at some points'} "
-                f"(position errors {'below 0.01 mm' if d['ik_err'] < 0.01 else 'up to ' + _fmt(d['ik_err'], 2) + ' mm'}); "
+                f"(position errors {err}); "
                 f"the DH model draws radius {_fmt(d['radius'])} mm.",
                 "", "| model | centre offset (x, y, z) (mm) | offset (mm) | radius (mm) | plane tilt (deg) | "
                 "point error mean / max (mm) |", "|---|---|---:|---:|---:|---:|"]
@@ -310,9 +349,12 @@ _MARK = re.compile(r"(<!-- BEGIN GENERATED: (?P<name>[\w-]+) -->\n)(?P<body>.*?)
                    re.DOTALL)
 
 
-def update_doc(path=DOC, check: bool = False, simulate: bool | None = None) -> list[str]:
-    """Rewrite (or with ``check`` only compare) the doc's generated blocks; returns the stale block names."""
-    path = Path(path)
+def update_doc(path=None, check: bool = False, simulate: bool | None = None) -> list[str]:
+    """Rewrite (or with ``check`` only compare) the doc's generated blocks; returns the stale block names.
+
+    ``path``: the doc (default :data:`DOC`; an installed package has none: name it).
+    """
+    path = _doc_path(path)
     text = path.read_text(encoding="utf-8")
     blocks = doc_blocks(simulate=simulate)
     stale = []
@@ -332,19 +374,36 @@ def update_doc(path=DOC, check: bool = False, simulate: bool | None = None) -> l
     return stale + [f"{n} (missing)" for n in missing]
 
 
+def _doc_path(path) -> Path:
+    if path is None:
+        if DOC is None:
+            raise IcubkinError(f"no {DOC_NAME} here: it is a file of icubkin's source tree (not installed with the "
+                               "package); run from a checkout or name the file (--doc PATH)")
+        return DOC
+    p = Path(path)
+    if not p.is_file():
+        raise IcubkinError(f"{str(p)!r} is not a file (the doc whose generated blocks to update)")
+    return p
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m icubkin.sim.webots_report", description=__doc__.splitlines()[0])
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--write", action="store_true", help=f"rewrite the generated blocks of {DOC.name}")
+    g.add_argument("--write", action="store_true", help=f"rewrite the generated blocks of {DOC_NAME.name}")
     g.add_argument("--check", action="store_true", help="exit 1 when a block is stale")
-    p.add_argument("--doc", default=str(DOC))
+    p.add_argument("--doc", default=None, help=f"the doc (default: {DOC_NAME} of the source tree)")
     args = p.parse_args(argv)
     if args.write or args.check:
-        stale = update_doc(args.doc, check=args.check)
+        try:
+            doc = _doc_path(args.doc)
+            stale = update_doc(doc, check=args.check)
+        except IcubkinError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         if args.check and stale:
-            print(f"stale blocks in {args.doc}: {', '.join(stale)}", file=sys.stderr)
+            print(f"stale blocks in {doc}: {', '.join(stale)}", file=sys.stderr)
             return 1
-        print(f"{args.doc}: " + ("up to date" if not stale else f"rewrote {', '.join(stale)}"))
+        print(f"{doc}: " + ("up to date" if not stale else f"rewrote {', '.join(stale)}"))
         return 0
     for name, body in doc_blocks().items():
         print(f"<!-- BEGIN GENERATED: {name} -->\n{body}\n<!-- END GENERATED: {name} -->\n")
