@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["FRAME", "CHECK", "CROSS", "mm", "rad", "pct"]
+__all__ = ["FRAME", "CHECK", "CROSS", "mm", "rad", "pct", "plain", "joint_list", "yes_no"]
 
 #: The frame every position of the report is in (x backward, y to the robot's right, z up).
 FRAME = "iCub root frame"
@@ -33,17 +33,20 @@ def rad(x: float) -> str:
 
 
 def pct(f: float) -> str:
+    """A fraction as a whole percentage ("40 %")."""
     return f"{100.0 * float(f):.0f} %"
 
 
-def _g(x: float) -> str:
+def plain(x: float) -> str:
+    """A number in its shortest form (``%g``: 0.1, 1e-05, 250)."""
     return f"{float(x):g}"
 
 
-def _names(names) -> str:
+def joint_list(names) -> str:
     """Joint names without the arm's ``r_`` prefix, comma-separated ("none" if empty)."""
     return ", ".join(n[2:] if n.startswith("r_") else n for n in names) if names else "none"
 
 
-def _yes(b) -> str:
+def yes_no(b) -> str:
+    """A flag as "yes" or "no"."""
     return "yes" if b else "no"

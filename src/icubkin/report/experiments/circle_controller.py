@@ -20,7 +20,7 @@ from ...robots.icub import TORSO_JOINTS, seed_circle
 from ..common import (SEED_GAIN, SEED_TIME_STEP, SEED_TOLERANCE, STRICT_TOLERANCE, ByLabel, Distances, Experiment,
                       Results, Settings, Tick, advance, arm, limit_names, outside_names, start_q, weight_vector)
 from ..document import Block, Figure, Heading, Para, Table
-from ..formatting import _g, _names, mm
+from ..formatting import joint_list, mm, plain
 from ..plotting import COLORS, circle_pairs
 from ..progress import Progress
 
@@ -61,14 +61,14 @@ class CircleControllerRun(Distances):
     steps_per_point: np.ndarray = field(repr=False, default=None)
 
 
-
 @dataclass(frozen=True)
 class CircleControllerExperiment(ByLabel):
+    """Section 6.3.1: the circle, the start q0 (n,) [rad], one run per spec, and the shared parameters."""
+
     circle: Circle
     q0: np.ndarray
     runs: list[CircleControllerRun]
     params: dict
-
 
 
 def default_controller_specs(budgets=(16, 100, 1000)) -> list[dict]:
@@ -126,7 +126,7 @@ def fig_circle_controller(res: Results):
     items = []
     for r in cc.runs:
         path = r.path[r.approach_steps:] if r.path is not None else None
-        items.append((f"{r.label}\n{'limits' if r.limits else 'no limits'}, e = {_g(r.tolerance)}: "
+        items.append((f"{r.label}\n{'limits' if r.limits else 'no limits'}, e = {plain(r.tolerance)}: "
                       f"mean {mm(r.distances.mean())}, max {mm(r.distances.max())}", r.targets, r.reached,
                       COLORS[r.solver], path))
     return circle_pairs(cc.circle, items, 2, "Section 6.3.1: the circle with the velocity controller "
@@ -138,10 +138,10 @@ def section(res: Results) -> list[Block]:
     rows = []
     for r in cc.runs:
         lim = "clamped" if r.limits else "none"
-        rows.append([r.label, r.figure, r.solver, _g(r.lam), lim, str(r.budget), _g(r.tolerance),
+        rows.append([r.label, r.figure, r.solver, plain(r.lam), lim, str(r.budget), plain(r.tolerance),
                      f"{int(r.converged.sum())}/{len(r.converged)}", str(r.steps), mm(r.distances.mean()),
-                     mm(r.distances.max()), _names(r.touched_lower), _names(r.touched_upper),
-                     _names(r.outside) if not r.limits else "\u2014"])
+                     mm(r.distances.max()), joint_list(r.touched_lower), joint_list(r.touched_upper),
+                     joint_list(r.outside) if not r.limits else "\u2014"])
     budgets = [r for r in cc.runs if r.figure == "6.3.1 (budgets)"]
     lam1 = next((r for r in cc.runs if r.solver == "wdls" and r.lam == 0.1 and r.limits
                  and r.tolerance == STRICT_TOLERANCE and r.budget == max(x.budget for x in cc.runs)), None)
@@ -160,14 +160,14 @@ def section(res: Results) -> list[Block]:
                     f" (mean {mm(lam2.distances.mean())} vs {mm(lam1.distances.mean())})")
     if len(dls) >= 2:
         text.append("with the seed's formula \u03bb matters: " + ", ".join(
-            f"\u03bb = {_g(r.lam)} \u2192 mean {mm(r.distances.mean())} in {r.steps} steps" for r in dls))
+            f"\u03bb = {plain(r.lam)} \u2192 mean {mm(r.distances.mean())} in {r.steps} steps" for r in dls))
     if nolim is not None:
         text.append(f"without limits the controller reaches the points (mean {mm(nolim.distances.mean())}) but "
-                    f"{len(nolim.outside)} joints leave their limits ({_names(nolim.outside)})")
+                    f"{len(nolim.outside)} joints leave their limits ({joint_list(nolim.outside)})")
     if seed_e is not None:
         idle = int(np.sum(seed_e.steps_per_point[1:] == 0))
-        text.append(f"with the seed's e = {_g(seed_e.tolerance)} the loop stops as soon as every error component is "
-                    f"below {seed_e.tolerance * 100:g} cm (or {_g(seed_e.tolerance)} rad): {idle} of the "
+        text.append(f"with the seed's e = {plain(seed_e.tolerance)} the loop stops as soon as every error component is "
+                    f"below {seed_e.tolerance * 100:g} cm (or {plain(seed_e.tolerance)} rad): {idle} of the "
                     f"{len(seed_e.steps_per_point) - 1} points after the first are accepted without a single step, so "
                     f"the hand hardly draws a circle at all (mean {mm(seed_e.distances.mean())}, {seed_e.steps} steps "
                     f"in all)")
@@ -193,8 +193,8 @@ def section(res: Results) -> list[Block]:
               "sat on a limit at some step."),
         Figure("circle_controller", "Each run seen from the front: the circle (yellow), the input points (squares), "
                                     "the points reached (dots), the hand's path between them."),
-        Para("Finding: " + "; ".join(text) + f". The joints that sat on a limit: {_names(touched)}"
-             + (f" ({_names(at_start)} already at the start, q = 0 being its limit)" if at_start else "")
+        Para("Finding: " + "; ".join(text) + f". The joints that sat on a limit: {joint_list(touched)}"
+             + (f" ({joint_list(at_start)} already at the start, q = 0 being its limit)" if at_start else "")
              + " (the seed: the forearm and the wrist yaw at their minimum, the wrist pitch at its maximum).",
              "finding"),
     ]

@@ -21,7 +21,7 @@ from ...robots.icub import seed_circle
 from ..common import (BENT_ELBOW, POINT_POS_TOL, POINT_ROT_TOL, ByLabel, Distances, Experiment, Results, Settings, Tick,
                       advance, arm, limit_names, outside_names, start_q, weight_vector, within)
 from ..document import Block, Figure, Heading, Para, Table
-from ..formatting import _g, _names, mm
+from ..formatting import joint_list, mm, plain
 from ..plotting import COLORS, circle_pairs, new_figure
 from ..progress import Progress
 
@@ -66,6 +66,8 @@ class CircleIKRun(Distances):
 
 @dataclass(frozen=True)
 class CircleIKExperiment(ByLabel):
+    """Section 6.3.2: the circle and one run per solver setting."""
+
     circle: Circle
     runs: list[CircleIKRun]
 
@@ -177,13 +179,13 @@ def section(res: Results) -> list[Block]:
     rows = []
     for r in ci.runs:
         p = r.params
-        par = (f"wdls \u03bb={_g(p.get('lambda'))}, maxiter {p.get('maxiter')}, eps {_g(p.get('eps'))}"
-               if r.method == "nr_jl" else f"tol {_g(p.get('tol_pos'))} m / {_g(p.get('tol_rot'))} rad")
+        par = (f"wdls \u03bb={plain(p.get('lambda'))}, maxiter {p.get('maxiter')}, eps {plain(p.get('eps'))}"
+               if r.method == "nr_jl" else f"tol {plain(p.get('tol_pos'))} m / {plain(p.get('tol_rot'))} rad")
         q0 = ", ".join(f"{k}={v:g}" for k, v in p.get("q0", {}).items()) or "all 0"
         rows.append([r.label, par, q0, "clamped" if r.limits else "none", r.torso,
                      f"{int(r.solver_success.sum())}/{len(r.ok)}", f"{int(r.ok.sum())}/{len(r.ok)}",
                      mm(r.distances.mean()), mm(r.distances.max()), f"{r.elbow_mean:.2f}",
-                     _names(r.at_limits), _names(r.outside)])
+                     joint_list(r.at_limits), joint_list(r.outside)])
     by = {r.label: r for r in ci.runs}
     jl = next(r for r in ci.runs if r.method == "nr_jl" and r.limits and r.torso == "frozen" and "6.3" not in r.label)
     nl = next(r for r in ci.runs if r.method == "nr_jl" and not r.limits)
@@ -194,7 +196,7 @@ def section(res: Results) -> list[Block]:
     del by
     find = (f"Finding: as the seed found (Fig. 6.13), KDL's NR_JL without limits lands on every input point "
             f"(mean {mm(nl.distances.mean())}) but with {len(nl.outside)} joints outside their limits "
-            f"({_names(nl.outside)}); with the limits (clamping) it reaches {int(jl.ok.sum())}/{len(jl.ok)} points "
+            f"({joint_list(nl.outside)}); with the limits (clamping) it reaches {int(jl.ok.sum())}/{len(jl.ok)} points "
             f"(mean {mm(jl.distances.mean())}, max {mm(jl.distances.max())}). ")
     if first is not None:
         find += (f"The seed's first attempt (\u03bb 0.2 from q = 0, Fig. 6.3) reaches {int(first.ok.sum())}/"

@@ -26,6 +26,8 @@ __all__ = ["OrientationRun", "OrientationExperiment", "orientation_study", "EXPE
 
 @dataclass(frozen=True)
 class OrientationRun:
+    """One solver on the circle with one orientation of the targets: share reached, mean and max distance [mm]."""
+
     orientation: str
     description: str
     method: str
@@ -36,6 +38,9 @@ class OrientationRun:
 
 @dataclass(frozen=True)
 class OrientationExperiment:
+    """The circle, the orientations tried ({name: (3, 3)}, root frame; "position only" has none), their
+    descriptions ({name: text}) and one run per (orientation, solver)."""
+
     circle: Circle
     orientations: dict          # name -> (3, 3)
     descriptions: dict          # name -> text

@@ -20,7 +20,7 @@ from ...robots.icub import reach_goal
 from ..common import (ARM_TIP, SEED_GAIN, SEED_TIME_STEP, SEED_TOLERANCE, Experiment, Results, Settings, Tick,
                       advance, arm, robot, start_q, weight_vector)
 from ..document import Block, Figure, Heading, Para, Table
-from ..formatting import FRAME, _yes
+from ..formatting import FRAME, yes_no
 from ..plotting import COLORS
 from ..progress import Progress
 
@@ -131,7 +131,7 @@ def fig_out_of_reach(res: Results):
 
 def section(res: Results) -> list[Block]:
     o = res.out_of_reach
-    rows = [[r.label, f"{r.distance:.3f} m", f"{r.closest:.3f} m", _yes(r.success), r.reason,
+    rows = [[r.label, f"{r.distance:.3f} m", f"{r.closest:.3f} m", yes_no(r.success), r.reason,
              f"{r.seconds:.2f} s"] for r in o.runs]
     dfl = [r for r in o.runs if r.label.startswith("default")]
     ctrls = [r for r in o.runs if r.path is not None]

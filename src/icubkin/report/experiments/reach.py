@@ -22,7 +22,7 @@ from ...robots.icub import reach_goal, reaching_q
 from ..common import (KDL_EPS, SEED_GAIN, SEED_TIME_STEP, SEED_TOLERANCE, STRICT_TOLERANCE, Experiment, Results,
                       Settings, Tick, advance, arm, limit_names, start_q, weight_vector, within)
 from ..document import Block, Figure, Heading, Para, Table
-from ..formatting import CHECK, CROSS, _g, _names, _yes, mm, rad
+from ..formatting import CHECK, CROSS, joint_list, mm, plain, rad, yes_no
 from ..progress import Progress
 from .reach_claims import SEED_REACH, VIOLENT_QDOT, claim_holds
 from .reach_figures import fig_reach_convergence, fig_reach_grid, fig_reach_paths
@@ -257,10 +257,10 @@ def _cell_desc(r: ReachRun) -> str:
 
 
 def _grid_table(g: ReachGrid, solver: str, tol: float) -> Table:
-    header = ["\u03bb \\ initial elbow"] + [f"{_g(e)} rad" for e in g.elbows]
+    header = ["\u03bb \\ initial elbow"] + [f"{plain(e)} rad" for e in g.elbows]
     rows = []
     for lam in g.lambdas:
-        row = [_g(lam)]
+        row = [plain(lam)]
         for e in g.elbows:
             r = g.run(solver, tol, lam, e)
             if not r.finite:
@@ -270,7 +270,7 @@ def _grid_table(g: ReachGrid, solver: str, tol: float) -> Table:
                        f"{rad(r.rot_error)}, \u03c3min {r.sigma_min:.1e}")
         rows.append(row)
     name = "KDL 1.5 wdls" if solver == "wdls" else "the seed's formula (dls)"
-    return Table(header, rows, f"{name}, e = {_g(tol)}: converged (\u2713) or not (\u2717) within "
+    return Table(header, rows, f"{name}, e = {plain(tol)}: converged (\u2713) or not (\u2717) within "
                                f"{g.params['max_steps']} steps; final hand distance and angle to the goal; smallest "
                                "\u03c3min met.")
 
@@ -279,10 +279,10 @@ def section(res: Results) -> list[Block]:
     g = res.grid
     loose, strict = SEED_TOLERANCE, min(g.tolerances)
     blocks = [Heading(2, "6.3 Reaching a point with the velocity controller (Figures 6.4\u20136.8)", "reach"),
-              Para(f"The seed's grid: \u03bb \u2208 {{{', '.join(_g(v) for v in g.lambdas)}}} \u00d7 initial elbow "
-                   f"\u2208 {{{', '.join(_g(v) for v in g.elbows)}}} rad, every other joint 0 at the start, torso "
-                   f"frozen, time_step {SEED_TIME_STEP:g}, gain {SEED_GAIN:g}, e = {_g(loose)}; run with both "
-                   f"velocity solvers, then again with e = {_g(strict)}. Note that the elbow's lower limit is "
+              Para(f"The seed's grid: \u03bb \u2208 {{{', '.join(plain(v) for v in g.lambdas)}}} \u00d7 initial elbow "
+                   f"\u2208 {{{', '.join(plain(v) for v in g.elbows)}}} rad, every other joint 0 at the start, torso "
+                   f"frozen, time_step {SEED_TIME_STEP:g}, gain {SEED_GAIN:g}, e = {plain(loose)}; run with both "
+                   f"velocity solvers, then again with e = {plain(strict)}. Note that the elbow's lower limit is "
                    f"{g.elbow_lower:.3f} rad ({np.rad2deg(g.elbow_lower):.1f}\u00b0): the grid's elbow 0 starts "
                    "outside it, and the first step's clamp puts it on the limit.")]
     for s in g.solvers:
@@ -294,20 +294,20 @@ def section(res: Results) -> list[Block]:
     rows = []
     for key, claim in SEED_REACH.items():
         lam, e = key
-        row = [f"\u03bb={_g(lam)}, elbow {_g(e)}", f"{claim.figure}: {claim.text}", claim.test]
+        row = [f"\u03bb={plain(lam)}, elbow {plain(e)}", f"{claim.figure}: {claim.text}", claim.test]
         for s in g.solvers:
             r = g.run(s, loose, lam, e)
             v = claim_holds(g, r)
             row.append(f"**{'agrees' if v else 'differs'}**: {_cell_desc(r)}")
         rows.append(row)
     blocks.append(Table(["cell", "the seed observed (Webots)", "our test of it"]
-                        + [f"ours, {'KDL 1.5 wdls' if s == 'wdls' else 'seed formula dls'}, e = {_g(loose)}"
+                        + [f"ours, {'KDL 1.5 wdls' if s == 'wdls' else 'seed formula dls'}, e = {plain(loose)}"
                            for s in g.solvers], rows,
                         "The seed's observations (its words, condensed) beside our runs. Cells the seed does not "
                         "describe are in the tables above only."))
     blocks.append(Figure("reach_paths", "The hand's path for the cells the seed describes (front and side views)."))
     blocks.append(Figure("reach_convergence", f"Distance to the goal and the smallest singular value per step "
-                                              f"(e = {_g(strict)}); the dashed line is KDL's eps = 1e-5."))
+                                              f"(e = {plain(strict)}); the dashed line is KDL's eps = 1e-5."))
     # KDL's lambda
     wd = [r for r in g.runs if r.solver == "wdls"]
     smin = min(r.sigma_min for r in wd)
@@ -330,7 +330,7 @@ def section(res: Results) -> list[Block]:
         f"start is {r00.sigmas[0]:.1e}, above eps (the stretched arm is close to, not exactly at, the "
         "singularity), so the step is an undamped pseudo-inverse, finite but huge: it commands up to "
         f"{r00.qdot_peak:.0f} rad/s, throws {len(r00.at_limits)} arm joints onto their limits "
-        f"({_names(r00.at_limits)}), and the arm stays there, {mm(r00.pos_error)} from the goal "
+        f"({joint_list(r00.at_limits)}), and the arm stays there, {mm(r00.pos_error)} from the goal "
         f"({'converged' if r00.converged else 'never converging'}). That is the seed's \u201cconvulsion\u201d without "
         "the NaN. KDL's wdls gives NaN only where a singular value is exactly 0 with no damping (0/0); icubkin's "
         "solver returns the minimum-norm step there instead."))
@@ -344,24 +344,24 @@ def section(res: Results) -> list[Block]:
             if same else "Finding: ")
     if w_bad:
         never = not any(g.run("wdls", loose, lam_pos[0], e).converged for e in w_bad)
-        text += (f"From elbow {', '.join(_g(e) for e in w_bad)} rad the arm convulses onto its limits"
+        text += (f"From elbow {', '.join(plain(e) for e in w_bad)} rad the arm convulses onto its limits"
                  f"{' and never converges' if never else ''}; ")
     if w_conv:
-        text += (f"from elbow {', '.join(_g(e) for e in w_conv)} rad it converges; at elbow {_g(g.elbows[-1])} "
+        text += (f"from elbow {', '.join(plain(e) for e in w_conv)} rad it converges; at elbow {plain(g.elbows[-1])} "
                  f"the first step throws the elbow to {w03.elbow_first_step:.2f} rad (its upper limit is "
                  f"{elbow_up:.2f}: the seed's \u201cfolds its elbow\u201d) and the hand stops after {w03.steps} "
-                 f"steps, {mm(w03.pos_error)} from the goal with e = {_g(loose)}. ")
+                 f"steps, {mm(w03.pos_error)} from the goal with e = {plain(loose)}. ")
     dls_rows = {e: [g.run("dls", loose, lam, e) for lam in lam_pos] for e in g.elbows}
     grows = all(all(a.pos_error <= b.pos_error + 1e-9 for a, b in zip(v[:-1], v[1:])) for v in dls_rows.values())
     e_last = g.elbows[-1]
     text += ("The seed saw \u03bb change the robot's behaviour, which KDL 1.5's wdls cannot do from these starts; the "
-             "seed's own formula (dls, always damped) does: at elbow " + _g(e_last) + " rad the hand stops "
-             + ", ".join(f"{mm(r.pos_error)} (\u03bb = {_g(r.lam)})" for r in dls_rows[e_last]) + " from the goal"
+             "seed's own formula (dls, always damped) does: at elbow " + plain(e_last) + " rad the hand stops "
+             + ", ".join(f"{mm(r.pos_error)} (\u03bb = {plain(r.lam)})" for r in dls_rows[e_last]) + " from the goal"
              + (", farther for every larger \u03bb from every start, as the seed reports (\u03bb = 0.1 best)"
                 if grows else "") + ". ")
     conv_dls = [r for r in g.runs if r.solver == "dls" and r.tolerance == loose and r.converged and r.lam > 0]
     if conv_dls:
-        text += (f"With e = {_g(loose)} those runs stop when the angle error falls to "
+        text += (f"With e = {plain(loose)} those runs stop when the angle error falls to "
                  f"{min(r.rot_error for r in conv_dls):.3f}-{max(r.rot_error for r in conv_dls):.3f} rad, the hand "
                  f"still {mm(min(r.pos_error for r in conv_dls))}-{mm(max(r.pos_error for r in conv_dls))} away: e "
                  "is too loose to say \u201creached\u201d. ")
@@ -370,7 +370,7 @@ def section(res: Results) -> list[Block]:
     agree = {sv: sum(bool(claim_holds(g, g.run(sv, loose, *k))) for k in SEED_REACH) for sv in g.solvers}
     text += (f"Of the seed's {len(SEED_REACH)} described cells, "
              + " and ".join(f"{agree[sv]} agree with {sv}" for sv in g.solvers) + " under our tests. "
-             f"With a strict e = {_g(strict)}, dls converges in "
+             f"With a strict e = {plain(strict)}, dls converges in "
              f"{sum(r.converged for r in strict_dls)}/{len(strict_dls)} "
              f"cells (to {mm(max(r.pos_error for r in strict_dls if r.converged))} or better) and wdls in "
              f"{sum(r.converged for r in strict_wdls)}/{len(strict_wdls)}.")
@@ -383,8 +383,8 @@ def section(res: Results) -> list[Block]:
                 d = g.default_run(torso, e)
             except KeyError:
                 continue
-            rows.append([f"torso {torso}", f"{_g(e)} rad", _yes(d.success), mm(d.pos_error), f"{d.rot_error:.1e} rad",
-                         str(d.iterations), d.reason, _yes(d.within_limits)])
+            rows.append([f"torso {torso}", f"{plain(e)} rad", yes_no(d.success), mm(d.pos_error),
+                         f"{d.rot_error:.1e} rad", str(d.iterations), d.reason, yes_no(d.within_limits)])
     if rows:
         blocks.append(Heading(3, "The same goal with the default IK"))
         blocks.append(Table(["torso", "initial elbow", "success", "distance", "angle", "iterations", "reason",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..common import KDL_EPS, SEED_TOLERANCE, Results
-from ..formatting import CHECK, CROSS, _g, mm
+from ..formatting import CHECK, CROSS, mm, plain
 from ..plotting import COLORS, dress_front, dress_side, front, new_figure, side
 
 __all__ = ["fig_reach_grid", "fig_reach_paths", "fig_reach_convergence"]
@@ -41,13 +41,13 @@ def fig_reach_grid(res: Results):
                     ax.text(b, a, txt, ha="center", va="center", fontsize=8,
                             color="black" if r.converged else "#5a0000")
             im = ax.imshow(M, cmap="RdYlGn_r", norm=norm, aspect="auto")
-            ax.set_xticks(range(len(g.elbows)), [_g(e) for e in g.elbows])
-            ax.set_yticks(range(len(g.lambdas)), [_g(v) for v in g.lambdas])
+            ax.set_xticks(range(len(g.elbows)), [plain(e) for e in g.elbows])
+            ax.set_yticks(range(len(g.lambdas)), [plain(v) for v in g.lambdas])
             ax.set_xlabel("initial elbow angle [rad]")
             ax.set_ylabel("\u03bb (damping)")
             ax.grid(False)
             name = "KDL 1.5 wdls (the seed's solver)" if s == "wdls" else "the seed's formula (dls, always damped)"
-            ax.set_title(f"{name}\ntolerance e = {_g(tol)}" + (" (the seed's)" if tol == SEED_TOLERANCE else ""))
+            ax.set_title(f"{name}\ntolerance e = {plain(tol)}" + (" (the seed's)" if tol == SEED_TOLERANCE else ""))
     cb = fig.colorbar(im, ax=[a for row in axes for a in row], shrink=0.8)
     cb.set_label("final distance of the hand to the goal [mm] (log)")
     fig.suptitle("Reaching the goal with the velocity controller: \u2713 converged / \u2717 not, steps, final distance")
@@ -64,7 +64,7 @@ def fig_reach_paths(res: Results):
             r = g.run(s, tol, lam, e)
             p = r.path[np.all(np.isfinite(r.path), axis=1)]
             kw = dict(color=_CELL_COLORS[k], ls=_CELL_STYLES[k], lw=1.6 if k < 4 else 2.0,
-                      label=f"\u03bb={_g(lam)}, elbow {_g(e)}: {mm(r.pos_error)}")
+                      label=f"\u03bb={plain(lam)}, elbow {plain(e)}: {mm(r.pos_error)}")
             front(axes[i][0], p, **kw)
             side(axes[i][1], p, **kw)
             for ax, f in ((axes[i][0], front), (axes[i][1], side)):
@@ -76,7 +76,7 @@ def fig_reach_paths(res: Results):
               label="start, elbow 0.3")
             f(ax, g.goal[:3, 3], marker="*", ms=15, color=COLORS["goal"], ls="none", label="goal")
         name = "KDL 1.5 wdls" if s == "wdls" else "the seed's formula (dls)"
-        dress_front(axes[i][0], f"{name}, e = {_g(tol)}: seen from the front{same}")
+        dress_front(axes[i][0], f"{name}, e = {plain(tol)}: seen from the front{same}")
         dress_side(axes[i][1], f"{name}: seen from the robot's right (it faces \u2192)")
         axes[i][1].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), frameon=False)
     fig.suptitle("Hand paths of the seed's Figures 6.4\u20136.8 cells (dot: where each run stopped)")
@@ -90,7 +90,7 @@ def fig_reach_convergence(res: Results):
     for j, s in enumerate(g.solvers):
         for k, (lam, e) in enumerate(_SEED_CELLS):
             r = g.run(s, tol, lam, e)
-            kw = dict(color=_CELL_COLORS[k], ls=_CELL_STYLES[k], lw=1.5, label=f"\u03bb={_g(lam)}, elbow {_g(e)}")
+            kw = dict(color=_CELL_COLORS[k], ls=_CELL_STYLES[k], lw=1.5, label=f"\u03bb={plain(lam)}, elbow {plain(e)}")
             d = np.where(np.isfinite(r.pos_errors), r.pos_errors * 1000, np.nan)
             axes[0][j].plot(np.arange(len(d)), np.maximum(d, 1e-3), **kw)
             sg = np.where(np.isfinite(r.sigmas), r.sigmas, np.nan)
@@ -98,7 +98,7 @@ def fig_reach_convergence(res: Results):
         axes[0][j].set_yscale("log")
         axes[0][j].set_ylabel("distance to the goal [mm]")
         name = "KDL 1.5 wdls" if s == "wdls" else "the seed's formula (dls)"
-        axes[0][j].set_title(f"{name}, strict tolerance e = {_g(tol)}")
+        axes[0][j].set_title(f"{name}, strict tolerance e = {plain(tol)}")
         axes[1][j].set_yscale("log")
         axes[1][j].axhline(KDL_EPS, color="black", lw=1.2, ls="--", label="KDL's eps = 1e-5: wdls damps below")
         axes[1][j].set_ylabel("\u03c3_min of the weighted Jacobian")

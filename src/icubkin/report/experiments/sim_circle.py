@@ -368,6 +368,7 @@ def drawn(res: Results) -> tuple[str, ...]:
 
 
 def environment(res: Results) -> dict[str, str]:
+    """The MuJoCo version and its OpenGL backend, for the run's environment line."""
     x = res.simulation
     return {"mujoco": f"{x.mujoco_version} (OpenGL: {x.backend or 'none'})" if x.available else "not available"}
 

@@ -25,6 +25,9 @@ __all__ = ["TorsoRun", "TorsoExperiment", "torso_study", "EXPERIMENT"]
 
 @dataclass(frozen=True)
 class TorsoRun:
+    """One solver ("nr_jl"/"default"), torso "frozen"/"free", on a circle of ``radius`` [m]: share reached,
+    mean distance [mm]."""
+
     radius: float
     method: str
     torso: str
@@ -34,6 +37,8 @@ class TorsoRun:
 
 @dataclass(frozen=True)
 class TorsoExperiment:
+    """The circles' radii [m], their number of points, and one run per (radius, solver, torso)."""
+
     radii: tuple[float, ...]
     n: int
     runs: list[TorsoRun]
