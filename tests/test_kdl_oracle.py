@@ -33,8 +33,13 @@ TIPS = ("r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye")
 BASED = (("torso_yaw", "r_hand"), ("r_hand", "l_hand"), ("l_foot", "r_foot"))
 N_RANDOM = 1000
 SEEDS = {"root": 20090101, "seed": 20090102, "webots": 20090103}
-FK_TOL = 1e-12
-JAC_TOL = 1e-10
+# Bounds about 100x the worst difference measured (2026-12-15, numba 0.68.1, x86-64), so that a regression
+# (a wrong frame, a lost digit in a constant) fails while noise (another libm, FMA contraction) passes:
+# FK against KDL, max |icubkin - KDL| over every pose entry: 1.49e-15 (seed frame, chain l_hand based at r_hand);
+# Jacobians against KDL: 1.49e-15 (same chain). The tree-vs-chain checks of each library against itself
+# measured 0.0 (bit-identical) and share these bounds; T_base^-1 T_tip vs the based chain measured 1.44e-15.
+FK_TOL = 2e-13
+JAC_TOL = 2e-13
 
 # The seed's printed results (Figures 6.1, 6.2), as printed: webots frame.
 # See _printed for the tolerance each printed number gets.
@@ -365,4 +370,4 @@ def test_chain_with_base_against_kdl_getchain(oracle, frame, base, tip):
     _assert_close(chain.jacobian(Qc), kdl_J, JAC_TOL, f"{what}.jacobian")
     # and the relative pose agrees with the tree: T_base^-1 T_tip
     T_rel = np.linalg.inv(robot.fk(Q, base)) @ robot.fk(Q, tip)
-    _assert_close(chain.fk(Qc), T_rel, 1e-11, f"{what}.fk vs T_base^-1 T_tip")
+    _assert_close(chain.fk(Qc), T_rel, FK_TOL, f"{what}.fk vs T_base^-1 T_tip")

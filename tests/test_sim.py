@@ -4,6 +4,7 @@ Rendering tests skip only where no OpenGL backend works and the environment vari
 with CI set they must run.
 """
 
+import contextlib
 import importlib.util
 import json
 import os
@@ -18,27 +19,63 @@ from icubkin.sim import _backend
 
 
 # --- the GL backend choice (no MuJoCo needed) ------------------------------------------------------------
-def test_backend_choice_tries_egl_then_osmesa(monkeypatch):
-    monkeypatch.delenv("MUJOCO_GL", raising=False)
+#: The variables the backend choice reads or writes.
+GL_VARS = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")
+
+
+@contextlib.contextmanager
+def gl_vars_cleared():
+    """Unset GL_VARS inside, and afterwards put each back exactly as it was: set to its value, or unset.
+
+    Not monkeypatch.delenv(raising=False): for a variable that is unset it records nothing, so a value the
+    code under test writes into os.environ (``_choose`` writes the backend it picked) would outlive the test
+    and decide the backend of every later test in the process.
+    """
+    saved = {k: os.environ.get(k) for k in GL_VARS}
+    for k in GL_VARS:
+        os.environ.pop(k, None)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+@pytest.fixture
+def no_gl_vars():
+    with gl_vars_cleared():
+        yield
+
+
+def test_gl_vars_are_restored_exactly(monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "egl")
     monkeypatch.delenv("PYOPENGL_PLATFORM", raising=False)
-    monkeypatch.delenv("DISPLAY", raising=False)
-    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with gl_vars_cleared():
+        assert "MUJOCO_GL" not in os.environ
+        os.environ["MUJOCO_GL"], os.environ["PYOPENGL_PLATFORM"] = "osmesa", "osmesa"
+    assert os.environ["MUJOCO_GL"] == "egl" and "PYOPENGL_PLATFORM" not in os.environ
+
+
+def test_backend_choice_tries_egl_then_osmesa(monkeypatch, no_gl_vars):
     monkeypatch.setattr(_backend, "_state", {"backend": None, "tried": {}})
     tried = []
     monkeypatch.setattr(_backend, "_probe", lambda b: tried.append(b) or (None if b == "osmesa" else "no EGL"))
     assert _backend._choose() == "osmesa" and tried == ["egl", "osmesa"]
     assert os.environ["MUJOCO_GL"] == "osmesa" and os.environ["PYOPENGL_PLATFORM"] == "osmesa"
-    monkeypatch.delenv("MUJOCO_GL")
+    del os.environ["MUJOCO_GL"]
     monkeypatch.setattr(_backend, "_probe", lambda b: f"{b} missing")
     assert _backend._choose() == "disable"
+    assert os.environ["MUJOCO_GL"] == "disable"
     _backend._state["backend"] = "disable"
     msg = str(_backend.rendering_error())
     assert "egl: egl missing" in msg and "libosmesa6" in msg and "libegl1" in msg
 
 
-def test_an_explicit_mujoco_gl_is_respected(monkeypatch):
-    monkeypatch.setenv("MUJOCO_GL", "OSMesa")
-    monkeypatch.delenv("PYOPENGL_PLATFORM", raising=False)
+def test_an_explicit_mujoco_gl_is_respected(monkeypatch, no_gl_vars):
+    os.environ["MUJOCO_GL"] = "OSMesa"
     monkeypatch.setattr(_backend, "_probe", lambda b: pytest.fail("no probing when MUJOCO_GL is set"))
     assert _backend._choose() == "osmesa"
 

@@ -61,6 +61,7 @@ ICUB_FILES = _icub_models_files()
 ERD_FILES = _erd_files()
 #: example-robot-data's ur3.urdf is an empty <robot> (a xacro stub): no links.
 EMPTY = {"ur3.urdf"}
+ERD_WITH_LINKS = [p for p in ERD_FILES if p.name not in EMPTY]
 MIMIC_FILES = ("panda_description/urdf/panda.urdf", "pr2_description/urdf/pr2.urdf",
                "baxter_description/urdf/baxter.urdf", "tiago_pro_description/robots/tiago_pro.urdf")
 
@@ -98,15 +99,30 @@ def _poses(tree, q):
     return np.stack([tree.fk(q, n) for n in tree.segment_names]) if tree.segment_names else np.zeros((0, 4, 4))
 
 
-def pin_difference(path, tree=None, n=12, seed=0, mimic=False, coupled=None) -> float:
-    """Worst |T_icubkin - T_pinocchio| over every link frame and ``n`` random configurations."""
+def file_links(path) -> list[str]:
+    """The names of every ``<link>`` in the URDF file, in file order (duplicates kept, so they show)."""
+    from defusedxml import ElementTree
+
+    return [el.get("name") for el in ElementTree.parse(str(path)).getroot().findall("link")]
+
+
+def pin_difference(path, tree=None, n=12, seed=0, mimic=False, coupled=None, compared=None) -> float:
+    """Worst |T_icubkin - T_pinocchio| over every link frame and ``n`` random configurations.
+
+    The root link of a fixed-base tree is compared too (icubkin puts it at the identity). ``compared``, a
+    set, receives the names of the links whose poses were compared, so a caller can check none was dropped.
+    """
     pin = _pin()
     model = pin.buildModelFromUrdf(str(path), mimic) if mimic else pin.buildModelFromUrdf(str(path))
     data = model.createData()
     subject = coupled if coupled is not None else (tree if tree is not None else load_urdf(path))
+    base = subject.tree if coupled is not None else subject
     names = [s for s in subject.segment_names if s not in FB]
     fids = {nm: model.getFrameId(nm, pin.BODY) for nm in names}
     assert all(f < model.nframes for f in fids.values()), "pinocchio lacks a link frame"
+    root_fid = None
+    if not base.floating_base and model.existFrame(base.root, pin.BODY):
+        root_fid = model.getFrameId(base.root, pin.BODY)
     worst = 0.0
     for q in subject.sample_q(n, seed=seed):
         pin.framesForwardKinematics(model, data, _pin_q(pin, model, subject.joint_names, q))
@@ -114,7 +130,23 @@ def pin_difference(path, tree=None, n=12, seed=0, mimic=False, coupled=None) -> 
         for k, nm in enumerate(subject.segment_names):
             if nm in fids:
                 worst = max(worst, float(np.abs(data.oMf[fids[nm]].homogeneous - T[k]).max()))
+        if root_fid is not None:
+            worst = max(worst, float(np.abs(data.oMf[root_fid].homogeneous - np.eye(4)).max()))
+    if compared is not None:
+        compared.update(fids)
+        if root_fid is not None:
+            compared.add(base.root)
     return worst
+
+
+def assert_every_link_compared(path, compared: set) -> None:
+    """Each ``<link>`` of the file (names unique) had its pose compared against pinocchio's."""
+    links = file_links(path)
+    assert len(links) == len(set(links)), f"{path}: duplicate link names"
+    assert links, f"{path}: no <link> in the file"
+    dropped = sorted(set(links) - compared)
+    assert not dropped, f"{path}: {len(dropped)} of {len(links)} links not compared: {dropped[:10]}"
+    assert compared <= set(links), f"{path}: compared frames that are not links: {sorted(compared - set(links))}"
 
 
 # ----------------------------------------------------------------------------------------------
@@ -124,13 +156,33 @@ def pin_difference(path, tree=None, n=12, seed=0, mimic=False, coupled=None) -> 
 @pytest.mark.parametrize("path", ICUB_FILES, ids=_id)
 def test_icub_models_match_pinocchio(path):
     tree = load_urdf(path)
-    assert pin_difference(path, tree) <= 1e-9
+    compared: set[str] = set()
+    assert pin_difference(path, tree, compared=compared) <= 1e-9
+    assert_every_link_compared(path, compared)
 
 
 @pytest.mark.skipif(not ERD_FILES, reason="example-robot-data is not installed (pip install example-robot-data)")
-@pytest.mark.parametrize("path", [p for p in ERD_FILES if p.name not in EMPTY], ids=_id)
+@pytest.mark.parametrize("path", ERD_WITH_LINKS, ids=_id)
 def test_example_robot_data_match_pinocchio(path):
-    assert pin_difference(path) <= 1e-9
+    compared: set[str] = set()
+    assert pin_difference(path, compared=compared) <= 1e-9
+    assert_every_link_compared(path, compared)
+
+
+#: The reference files compared against pinocchio, counted 2026-12-15 (icub-models 3.2.0, example-robot-data
+#: 6.0.0): 16 + 68 (ERD's 69 less the empty ur3.urdf) = 84. Fewer means files went missing from the comparison
+#: (a wheel's layout changed, a glob stopped matching): a newer wheel may ship more, never fewer.
+N_ICUB_FILES = 16
+N_ERD_FILES = 68
+
+
+@pytest.mark.skipif(not ICUB_FILES or not ERD_FILES, reason="icub-models or example-robot-data is not installed")
+def test_all_reference_files_are_compared():
+    _pin()  # without pinocchio every comparison above skipped
+    assert len(ICUB_FILES) >= N_ICUB_FILES, f"icub-models: {len(ICUB_FILES)} URDFs, expected >= {N_ICUB_FILES}"
+    n_erd = len(ERD_WITH_LINKS)
+    assert n_erd >= N_ERD_FILES, f"example-robot-data: {n_erd} URDFs with links, expected >= {N_ERD_FILES}"
+    assert len(ICUB_FILES) + n_erd >= 84
 
 
 @pytest.mark.skipif(not ERD_FILES, reason="example-robot-data is not installed")
@@ -150,7 +202,9 @@ def test_mimic_coupling_matches_pinocchio_mimic_models(rel):
     assert model_u.mimic and not model_u.coupling.is_identity
     ct = model_u.coupled
     assert ct.nq == ct.tree.nq - len(model_u.mimic)
-    assert pin_difference(path, mimic=True, coupled=ct, n=8) <= 1e-9
+    compared: set[str] = set()
+    assert pin_difference(path, mimic=True, coupled=ct, n=8, compared=compared) <= 1e-9
+    assert_every_link_compared(path, compared)
     model = pin.buildModelFromUrdf(str(path), True)
     data = model.createData()
     vcol = {model.names[i]: model.idx_vs[i] for i in range(1, model.njoints) if "Mimic" not in model.joints[i].shortname()}
