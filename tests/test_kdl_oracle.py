@@ -122,7 +122,7 @@ def _pykdl_problem() -> str | None:
     if not Path(SYSTEM_PYTHON).exists():
         return f"{SYSTEM_PYTHON} does not exist"
     try:
-        r = subprocess.run([SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120)
+        r = subprocess.run([SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120, check=False)
     except (OSError, subprocess.TimeoutExpired) as exc:
         return f"{SYSTEM_PYTHON} -c 'import PyKDL' could not run: {exc}"
     if r.returncode != 0:
@@ -173,7 +173,7 @@ def oracle(tmp_path_factory) -> Oracle:
     out_path, meta_path = work / "kdl.npz", work / "kdl_meta.json"
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}  # keep the venv out
     proc = subprocess.run([SYSTEM_PYTHON, str(ORACLE), str(req_path), str(out_path), str(meta_path)],
-                          capture_output=True, text=True, timeout=600, cwd=str(work), env=env)
+                          capture_output=True, text=True, timeout=600, cwd=str(work), env=env, check=False)
     if proc.returncode != 0:
         pytest.fail(f"the KDL oracle failed (rc {proc.returncode}):\n{proc.stderr[-4000:]}", pytrace=False)
     with np.load(out_path) as npz:

@@ -155,7 +155,7 @@ def test_large_arguments_are_libm(generic):
 
 
 def test_sin_squared_plus_cos_squared(generic):
-    x, (s, c), _ = generic
+    _, (s, c), _ = generic
     assert np.abs(s * s + c * c - 1.0).max() <= 4 * EPS
 
 

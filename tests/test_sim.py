@@ -17,7 +17,6 @@ from icubkin import sim
 from icubkin.robots.icub import webots as wb
 from icubkin.sim import _backend
 
-
 # --- the GL backend choice (no MuJoCo needed) ------------------------------------------------------------
 #: The variables the backend choice reads or writes.
 GL_VARS = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")
@@ -106,6 +105,7 @@ def test_webots_model_variants():
         wb.webots_tree("typo")
 
 
+@pytest.mark.slow  # 2-3 s: simulates the doc's block (measured 1.9 s alone, 2.4-3.3 s under -n 2)
 def test_webots_doc_is_current():
     from icubkin.sim import webots_report
 

@@ -21,8 +21,8 @@ from icubkin import Joint, Segment, Tree, spatial
 from icubkin.errors import ModelError
 from icubkin.io.urdf import (
     AXIS_SUFFIX,
-    Coupling,
     CoupledTree,
+    Coupling,
     UrdfError,
     load_urdf,
     read_urdf,
