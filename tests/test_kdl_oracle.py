@@ -23,6 +23,10 @@ import pytest
 
 import icubkin
 
+# slow: the oracle's PyKDL run takes 7-12 s and runs once per xdist worker (17 s of CPU under -n 2, a third of
+# the quick subset's time); `pytest -m "not slow"` leaves it to the full run.
+pytestmark = pytest.mark.slow
+
 HERE = Path(__file__).resolve().parent
 ORACLE = HERE / "oracle" / "kdl_oracle.py"
 TABLES = HERE.parent / "src" / "icubkin" / "robots" / "icub" / "tables.py"
