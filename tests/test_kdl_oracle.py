@@ -23,6 +23,10 @@ import pytest
 
 import icubkin
 
+# slow: the oracle's PyKDL run takes 7-12 s and runs once per xdist worker (17 s of CPU under -n 2, a third of
+# the quick subset's time); `pytest -m "not slow"` leaves it to the full run.
+pytestmark = pytest.mark.slow
+
 HERE = Path(__file__).resolve().parent
 ORACLE = HERE / "oracle" / "kdl_oracle.py"
 TABLES = HERE.parent / "src" / "icubkin" / "robots" / "icub" / "tables.py"
@@ -33,8 +37,13 @@ TIPS = ("r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye")
 BASED = (("torso_yaw", "r_hand"), ("r_hand", "l_hand"), ("l_foot", "r_foot"))
 N_RANDOM = 1000
 SEEDS = {"root": 20090101, "seed": 20090102, "webots": 20090103}
-FK_TOL = 1e-12
-JAC_TOL = 1e-10
+# Bounds about 100x the worst difference measured (2026-12-15, numba 0.68.1, x86-64), so that a regression
+# (a wrong frame, a lost digit in a constant) fails while noise (another libm, FMA contraction) passes:
+# FK against KDL, max |icubkin - KDL| over every pose entry: 1.49e-15 (seed frame, chain l_hand based at r_hand);
+# Jacobians against KDL: 1.49e-15 (same chain). The tree-vs-chain checks of each library against itself
+# measured 0.0 (bit-identical) and share these bounds; T_base^-1 T_tip vs the based chain measured 1.44e-15.
+FK_TOL = 2e-13
+JAC_TOL = 2e-13
 
 # The seed's printed results (Figures 6.1, 6.2), as printed: webots frame.
 # See _printed for the tolerance each printed number gets.
@@ -117,7 +126,7 @@ def _pykdl_problem() -> str | None:
     if not Path(SYSTEM_PYTHON).exists():
         return f"{SYSTEM_PYTHON} does not exist"
     try:
-        r = subprocess.run([SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120)
+        r = subprocess.run([SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120, check=False)
     except (OSError, subprocess.TimeoutExpired) as exc:
         return f"{SYSTEM_PYTHON} -c 'import PyKDL' could not run: {exc}"
     if r.returncode != 0:
@@ -168,7 +177,7 @@ def oracle(tmp_path_factory) -> Oracle:
     out_path, meta_path = work / "kdl.npz", work / "kdl_meta.json"
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}  # keep the venv out
     proc = subprocess.run([SYSTEM_PYTHON, str(ORACLE), str(req_path), str(out_path), str(meta_path)],
-                          capture_output=True, text=True, timeout=600, cwd=str(work), env=env)
+                          capture_output=True, text=True, timeout=600, cwd=str(work), env=env, check=False)
     if proc.returncode != 0:
         pytest.fail(f"the KDL oracle failed (rc {proc.returncode}):\n{proc.stderr[-4000:]}", pytrace=False)
     with np.load(out_path) as npz:
@@ -365,4 +374,4 @@ def test_chain_with_base_against_kdl_getchain(oracle, frame, base, tip):
     _assert_close(chain.jacobian(Qc), kdl_J, JAC_TOL, f"{what}.jacobian")
     # and the relative pose agrees with the tree: T_base^-1 T_tip
     T_rel = np.linalg.inv(robot.fk(Q, base)) @ robot.fk(Q, tip)
-    _assert_close(chain.fk(Qc), T_rel, 1e-11, f"{what}.fk vs T_base^-1 T_tip")
+    _assert_close(chain.fk(Qc), T_rel, FK_TOL, f"{what}.fk vs T_base^-1 T_tip")
