@@ -139,11 +139,26 @@ class Solver:
 
 def icubkin_solver(arm, n: int) -> Solver:
     def result(sol):
-        return sol.q, bool(sol.success), {"reason": sol.reason, "iterations": int(sol.iterations),
-                                          "pos_error": float(sol.pos_error), "rot_error": float(sol.rot_error)}
+        return (
+            sol.q,
+            bool(sol.success),
+            {
+                "reason": sol.reason,
+                "iterations": int(sol.iterations),
+                "pos_error": float(sol.pos_error),
+                "rot_error": float(sol.rot_error),
+            },
+        )
 
-    return Solver("icubkin", "icubkin arm.ik(T) (default method)", lambda T: T, arm.ik, result, n,
-                  "default method: tol_pos 1e-5 m, tol_rot 1e-4 rad, max_iter 2000, q0 = None (zeros clipped)")
+    return Solver(
+        "icubkin",
+        "icubkin arm.ik(T) (default method)",
+        lambda T: T,
+        arm.ik,
+        result,
+        n,
+        "default method: tol_pos 1e-5 m, tol_rot 1e-4 rad, max_iter 2000, q0 = None (zeros clipped)",
+    )
 
 
 def reference_solvers(arm, q0: np.ndarray, cfg: Config, skip: set[str]) -> tuple[list[Solver], list[str], dict]:
@@ -166,22 +181,49 @@ def reference_solvers(arm, q0: np.ndarray, cfg: Config, skip: set[str]) -> tuple
     rtb = attempt("rtb", lambda: refs.RtbLM(arm, q0, ilimit=cfg.rtb_ilimit, slimit=cfg.rtb_slimit, tol=cfg.rtb_tol))
     if rtb is not None:
         objs["rtb"] = rtb
-        s = (f"ETS.ik_LM(Tep, q0, ilimit={cfg.rtb_ilimit}, slimit={cfg.rtb_slimit}, tol={cfg.rtb_tol:g}, "
-             "joint_limits=True, k=1.0, method='chan')")
+        s = (
+            f"ETS.ik_LM(Tep, q0, ilimit={cfg.rtb_ilimit}, slimit={cfg.rtb_slimit}, tol={cfg.rtb_tol:g}, "
+            "joint_limits=True, k=1.0, method='chan')"
+        )
         meta = {"tol": cfg.rtb_tol}
         solvers.append(Solver("rtb", "rtb ETS.ik_LM (C++)", rtb.prepare, rtb.call, rtb.result, n, s, meta))
         if "rtb_raw" not in skip:
             call, result = rtb.raw_entry()
-            solvers.append(Solver("rtb_raw", "rtb fknm.IK_LM_c (no Python wrapper)", rtb.prepare, call, result, n,
-                                  "the C++ entry point that ETS.ik_LM wraps, same arguments", meta))
-    tr = attempt("tracik", lambda: refs.TracIk(arm, q0, timeout=cfg.tracik_timeout_s, epsilon=cfg.tracik_epsilon,
-                                               solve_type=cfg.tracik_solve_type))
+            solvers.append(
+                Solver(
+                    "rtb_raw",
+                    "rtb fknm.IK_LM_c (no Python wrapper)",
+                    rtb.prepare,
+                    call,
+                    result,
+                    n,
+                    "the C++ entry point that ETS.ik_LM wraps, same arguments",
+                    meta,
+                )
+            )
+    tr = attempt(
+        "tracik",
+        lambda: refs.TracIk(
+            arm, q0, timeout=cfg.tracik_timeout_s, epsilon=cfg.tracik_epsilon, solve_type=cfg.tracik_solve_type
+        ),
+    )
     if tr is not None:
         objs["tracik"] = tr
-        s = (f"pytracik.TRAC_IK({cfg.tracik_solve_type}, timeout {cfg.tracik_timeout_s * 1e3:g} ms, "
-             f"epsilon {cfg.tracik_epsilon:g}); target quaternion computed outside the timed call")
-        solvers.append(Solver("tracik", f"TRAC-IK {cfg.tracik_solve_type} ({cfg.tracik_timeout_s * 1e3:g} ms)",
-                              tr.prepare, tr.call, tr.result, n, s))
+        s = (
+            f"pytracik.TRAC_IK({cfg.tracik_solve_type}, timeout {cfg.tracik_timeout_s * 1e3:g} ms, "
+            f"epsilon {cfg.tracik_epsilon:g}); target quaternion computed outside the timed call"
+        )
+        solvers.append(
+            Solver(
+                "tracik",
+                f"TRAC-IK {cfg.tracik_solve_type} ({cfg.tracik_timeout_s * 1e3:g} ms)",
+                tr.prepare,
+                tr.call,
+                tr.result,
+                n,
+                s,
+            )
+        )
 
     def kdl():
         K = refs.import_kdl()
@@ -192,16 +234,26 @@ def reference_solvers(arm, q0: np.ndarray, cfg: Config, skip: set[str]) -> tuple
     kd = attempt("kdl", kdl)
     if kd is not None:
         objs["kdl"] = kd
-        s = (f"ChainIkSolverPos_NR_JL(chain, q_min, q_max, ChainFkSolverPos_recursive, ChainIkSolverVel_pinv, "
-             f"maxiter={cfg.kdl_maxiter}, eps={cfg.kdl_eps:g}); CartToJnt timed alone (KDL Frame built before, "
-             "q_out read after)")
+        s = (
+            f"ChainIkSolverPos_NR_JL(chain, q_min, q_max, ChainFkSolverPos_recursive, ChainIkSolverVel_pinv, "
+            f"maxiter={cfg.kdl_maxiter}, eps={cfg.kdl_eps:g}); CartToJnt timed alone (KDL Frame built before, "
+            "q_out read after)"
+        )
         solvers.append(Solver("kdl", "KDL ChainIkSolverPos_NR_JL", kd.prepare, kd.call, kd.result, n, s))
     ik = attempt("ikpy", lambda: refs.IkPy(arm, q0))
     if ik is not None:
         objs["ikpy"] = ik
-        solvers.append(Solver("ikpy", "ikpy inverse_kinematics_frame", ik.prepare, ik.call, ik.result,
-                              min(cfg.n_ikpy, n), "Chain.inverse_kinematics_frame(T, q0, orientation_mode='all'), "
-                              "its defaults (scipy least_squares)"))
+        solvers.append(
+            Solver(
+                "ikpy",
+                "ikpy inverse_kinematics_frame",
+                ik.prepare,
+                ik.call,
+                ik.result,
+                min(cfg.n_ikpy, n),
+                "Chain.inverse_kinematics_frame(T, q0, orientation_mode='all'), its defaults (scipy least_squares)",
+            )
+        )
     return solvers, notes, objs
 
 
@@ -227,8 +279,13 @@ def verify(arm, q: np.ndarray | None, target: np.ndarray) -> dict:
         return {"answer": False, "pos_error": None, "rot_error": None, "in_limits": False, "success": False}
     pe, re = (float(v) for v in _pose_errors(arm.fk(q), target))
     inl = bool(np.all(q >= arm.lower) and np.all(q <= arm.upper))
-    return {"answer": True, "pos_error": pe, "rot_error": re, "in_limits": inl,
-            "success": bool(pe < TOL_POS and re < TOL_ROT and inl)}
+    return {
+        "answer": True,
+        "pos_error": pe,
+        "rot_error": re,
+        "in_limits": inl,
+        "success": bool(pe < TOL_POS and re < TOL_ROT and inl),
+    }
 
 
 def verify_batch(arm, Q: np.ndarray, targets: np.ndarray) -> dict[str, np.ndarray]:
@@ -321,13 +378,21 @@ def summarise_run(arm_key: str, run: Run) -> dict:
     claimed = run.claimed
     has_claim = any(c is not None for c in claimed)
     row = {
-        "arm": arm_key, "case": run.solver.label, "key": run.solver.key, "settings": run.solver.settings,
-        "targets": len(v), "success": int(ok.sum()), "success_rate": float(ok.mean()) if len(v) else float("nan"),
+        "arm": arm_key,
+        "case": run.solver.label,
+        "key": run.solver.key,
+        "settings": run.solver.settings,
+        "targets": len(v),
+        "success": int(ok.sum()),
+        "success_rate": float(ok.mean()) if len(v) else float("nan"),
         "no_answer": sum(not d["answer"] for d in v),
         "outside_limits": sum(d["answer"] and not d["in_limits"] for d in v),
         "error_too_large": sum(d["answer"] and d["in_limits"] and not d["success"] for d in v),
-        "median_us": float(np.median(t)), "p95_us": float(np.percentile(t, 95)), "mean_us": float(t.mean()),
-        "min_us": float(t.min()), "max_us": float(t.max()),
+        "median_us": float(np.median(t)),
+        "p95_us": float(np.percentile(t, 95)),
+        "mean_us": float(t.mean()),
+        "min_us": float(t.min()),
+        "max_us": float(t.max()),
         "median_us_successful": float(np.median(t[ok])) if ok.any() else None,
         "total_s": float(t.sum() * 1e-6),
         "times_us": [round(x, 3) for x in t.tolist()],
@@ -335,7 +400,8 @@ def summarise_run(arm_key: str, run: Run) -> dict:
     }
     if "tol" in run.solver.meta:  # rtb: a failure whose last search converged (E < tol) was outside the limits
         row["failures_last_search_converged_outside_limits"] = sum(
-            not d["success"] and info["residual"] < run.solver.meta["tol"] for d, info in zip(v, run.info))
+            not d["success"] and info["residual"] < run.solver.meta["tol"] for d, info in zip(v, run.info)
+        )
     if has_claim:
         cl = np.array([bool(c) for c in claimed])
         row["claimed_success"] = int(cl.sum())
@@ -349,9 +415,17 @@ def icubkin_failures(run: Run) -> list[dict]:
     out = []
     for i, (d, info) in enumerate(zip(run.verdicts, run.info)):
         if not d["success"]:
-            out.append({"index": i, "reason": info["reason"], "iterations": info["iterations"],
-                        "claimed_success": bool(run.claimed[i]), "pos_error": d["pos_error"],
-                        "rot_error": d["rot_error"], "in_limits": d["in_limits"]})
+            out.append(
+                {
+                    "index": i,
+                    "reason": info["reason"],
+                    "iterations": info["iterations"],
+                    "claimed_success": bool(run.claimed[i]),
+                    "pos_error": d["pos_error"],
+                    "rot_error": d["rot_error"],
+                    "in_limits": d["in_limits"],
+                }
+            )
     return out
 
 
@@ -365,8 +439,10 @@ def run_batch(arm, targets: np.ndarray, repeats: int) -> tuple[list[dict], list[
     nt = numba.get_num_threads()
     B = targets.shape[0]
     rows, failures = [], []
-    cases = [(f"icubkin arm.ik(targets), {nt} threads", lambda: arm.ik(targets)),
-             ("icubkin arm.ik(targets), 1 thread", bk.with_threads(1, lambda: arm.ik(targets)))]
+    cases = [
+        (f"icubkin arm.ik(targets), {nt} threads", lambda: arm.ik(targets)),
+        ("icubkin arm.ik(targets), 1 thread", bk.with_threads(1, lambda: arm.ik(targets))),
+    ]
     for label, fn in cases:
         times, first = [], None
         deterministic = True
@@ -386,21 +462,37 @@ def run_batch(arm, targets: np.ndarray, repeats: int) -> tuple[list[dict], list[
         ver = verify_batch(arm, first.q, targets)
         ok = ver["success"]
         tmin, tmed = min(times), statistics.median(times)
-        rows.append({
-            "case": label, "targets": B, "repeats": repeats, "all_s": times, "min_s": tmin, "median_s": tmed,
-            "throughput_per_s_min": B / tmin, "throughput_per_s_median": B / tmed,
-            "success": int(ok.sum()), "success_rate": float(ok.mean()),
-            "claimed_success": int(np.sum(first.success)),
-            "claimed_but_failed_verification": int(np.sum(first.success & ~ok)),
-            "deterministic_across_repeats": deterministic,
-            "failed_indices": np.flatnonzero(~ok).tolist(),
-        })
+        rows.append(
+            {
+                "case": label,
+                "targets": B,
+                "repeats": repeats,
+                "all_s": times,
+                "min_s": tmin,
+                "median_s": tmed,
+                "throughput_per_s_min": B / tmin,
+                "throughput_per_s_median": B / tmed,
+                "success": int(ok.sum()),
+                "success_rate": float(ok.mean()),
+                "claimed_success": int(np.sum(first.success)),
+                "claimed_but_failed_verification": int(np.sum(first.success & ~ok)),
+                "deterministic_across_repeats": deterministic,
+                "failed_indices": np.flatnonzero(~ok).tolist(),
+            }
+        )
         if label == cases[0][0]:
             for i in np.flatnonzero(~ok):
-                failures.append({"index": int(i), "reason": str(first.reason[i]),
-                                 "iterations": int(first.iterations[i]),
-                                 "claimed_success": bool(first.success[i]), "pos_error": float(ver["pos_error"][i]),
-                                 "rot_error": float(ver["rot_error"][i]), "in_limits": bool(ver["in_limits"][i])})
+                failures.append(
+                    {
+                        "index": int(i),
+                        "reason": str(first.reason[i]),
+                        "iterations": int(first.iterations[i]),
+                        "claimed_success": bool(first.success[i]),
+                        "pos_error": float(ver["pos_error"][i]),
+                        "rot_error": float(ver["rot_error"][i]),
+                        "in_limits": bool(ver["in_limits"][i]),
+                    }
+                )
     return rows, failures
 
 
@@ -423,17 +515,30 @@ def goals_of(arm_key: str, single: dict[str, dict], batch: list[dict]) -> list[d
     else:
         add("median", None, None, "rtb not available")
         add("p95", None, None, "rtb not available")
-    add("success_single", sub["success_rate"], sub["success_rate"] >= 0.999,
-        f"{sub['success']}/{sub['targets']} = {100 * sub['success_rate']:.2f}%")
+    add(
+        "success_single",
+        sub["success_rate"],
+        sub["success_rate"] >= 0.999,
+        f"{sub['success']}/{sub['targets']} = {100 * sub['success_rate']:.2f}%",
+    )
     b = batch[0]
-    add("success_batch", b["success_rate"], b["success_rate"] >= 0.999,
-        f"{b['success']}/{b['targets']} = {100 * b['success_rate']:.2f}%")
+    add(
+        "success_batch",
+        b["success_rate"],
+        b["success_rate"] >= 0.999,
+        f"{b['success']}/{b['targets']} = {100 * b['success_rate']:.2f}%",
+    )
     if ref is not None:
         # rtb one by one: its targets over the sum of its call times; icubkin: the median batch call
         rtb_tp = ref["targets"] / ref["total_s"]
         r = b["throughput_per_s_median"] / rtb_tp
-        add("throughput", r, r >= 5.0, f"{b['throughput_per_s_median']:,.0f}/s (median of {b['repeats']} batch calls) "
-            f"vs {rtb_tp:,.0f}/s: {r:.1f}x")
+        add(
+            "throughput",
+            r,
+            r >= 5.0,
+            f"{b['throughput_per_s_median']:,.0f}/s (median of {b['repeats']} batch calls) "
+            f"vs {rtb_tp:,.0f}/s: {r:.1f}x",
+        )
     else:
         add("throughput", None, None, "rtb not available")
     return out
@@ -503,10 +608,14 @@ def src_state() -> str:
 
     try:
         h = hashlib.sha1()
-        h.update(subprocess.run(["git", "diff", "HEAD", "--", "src"], cwd=REPO, capture_output=True,
-                                check=True).stdout)
-        untracked = subprocess.run(["git", "ls-files", "--others", "--exclude-standard", "--", "src"], cwd=REPO,
-                                   capture_output=True, text=True, check=True).stdout.split()
+        h.update(subprocess.run(["git", "diff", "HEAD", "--", "src"], cwd=REPO, capture_output=True, check=True).stdout)
+        untracked = subprocess.run(
+            ["git", "ls-files", "--others", "--exclude-standard", "--", "src"],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
         for f in sorted(untracked):
             h.update(f.encode() + b"\0" + (REPO / f).read_bytes())
         return h.hexdigest()[:12]
@@ -520,13 +629,15 @@ def environment() -> dict[str, object]:
 
     K = refs.import_kdl()
     env = bk.environment(SimpleNamespace(kdl=None if K is None else SimpleNamespace(K=K)))
-    env.update({
-        "src_state_sha1": src_state(),
-        "roboticstoolbox-python": _version("roboticstoolbox-python"),
-        "spatialmath-python": _version("spatialmath-python"),
-        "pytracik": _version("pytracik"),
-        "ikpy": _version("ikpy"),
-    })
+    env.update(
+        {
+            "src_state_sha1": src_state(),
+            "roboticstoolbox-python": _version("roboticstoolbox-python"),
+            "spatialmath-python": _version("spatialmath-python"),
+            "pytracik": _version("pytracik"),
+            "ikpy": _version("ikpy"),
+        }
+    )
     return env
 
 
@@ -551,37 +662,77 @@ def _ratio(a: float, b: float | None) -> str:
 
 
 def single_cells(arms: dict[str, dict]) -> list[list[str]]:
-    head = ["arm", "library (one target per call)", "verified success", "median us", "p95 us", "mean us",
-            "icubkin/this median", "icubkin/this p95", "failures: none/limits/error", "claimed ok (wrongly)"]
+    head = [
+        "arm",
+        "library (one target per call)",
+        "verified success",
+        "median us",
+        "p95 us",
+        "mean us",
+        "icubkin/this median",
+        "icubkin/this p95",
+        "failures: none/limits/error",
+        "claimed ok (wrongly)",
+    ]
     out = [head]
     for a, res in arms.items():
         sub = res["single"].get(SUBJECT)
         for key, r in res["single"].items():
-            claim = "-" if "claimed_success" not in r else \
-                f"{r['claimed_success']} ({r['claimed_but_failed_verification']})"
+            claim = (
+                "-"
+                if "claimed_success" not in r
+                else f"{r['claimed_success']} ({r['claimed_but_failed_verification']})"
+            )
             same = key == SUBJECT
-            out.append([a, r["case"], _pct(r["success"], r["targets"]), _us(r["median_us"]), _us(r["p95_us"]),
-                        _us(r["mean_us"]), "-" if same else _ratio(sub["median_us"], r["median_us"]),
-                        "-" if same else _ratio(sub["p95_us"], r["p95_us"]),
-                        f"{r['no_answer']}/{r['outside_limits']}/{r['error_too_large']}", claim])
+            out.append(
+                [
+                    a,
+                    r["case"],
+                    _pct(r["success"], r["targets"]),
+                    _us(r["median_us"]),
+                    _us(r["p95_us"]),
+                    _us(r["mean_us"]),
+                    "-" if same else _ratio(sub["median_us"], r["median_us"]),
+                    "-" if same else _ratio(sub["p95_us"], r["p95_us"]),
+                    f"{r['no_answer']}/{r['outside_limits']}/{r['error_too_large']}",
+                    claim,
+                ]
+            )
     return out
 
 
 def batch_cells(arms: dict[str, dict]) -> list[list[str]]:
-    head = ["arm", "icubkin batched (one call)", "verified success", "min ms", "median ms", "targets/s (median)",
-            "x rtb ik_LM one by one", "deterministic"]
+    head = [
+        "arm",
+        "icubkin batched (one call)",
+        "verified success",
+        "min ms",
+        "median ms",
+        "targets/s (median)",
+        "x rtb ik_LM one by one",
+        "deterministic",
+    ]
     out = [head]
     for a, res in arms.items():
         ref = res["single"].get(BASELINE)
         rtb_tp = ref["targets"] / ref["total_s"] if ref else None
         for b in res["batch"]:
-            out.append([a, b["case"], _pct(b["success"], b["targets"]), f"{b['min_s'] * 1e3:,.1f}",
-                        f"{b['median_s'] * 1e3:,.1f}", f"{b['throughput_per_s_median']:,.0f}",
-                        "-" if rtb_tp is None else f"{b['throughput_per_s_median'] / rtb_tp:.1f}x",
-                        "yes" if b["deterministic_across_repeats"] else "NO"])
+            out.append(
+                [
+                    a,
+                    b["case"],
+                    _pct(b["success"], b["targets"]),
+                    f"{b['min_s'] * 1e3:,.1f}",
+                    f"{b['median_s'] * 1e3:,.1f}",
+                    f"{b['throughput_per_s_median']:,.0f}",
+                    "-" if rtb_tp is None else f"{b['throughput_per_s_median'] / rtb_tp:.1f}x",
+                    "yes" if b["deterministic_across_repeats"] else "NO",
+                ]
+            )
         if ref:
-            out.append([a, "(rtb ik_LM one by one: targets / sum of call times)", "", "", "",
-                        f"{rtb_tp:,.0f}", "1.0x", ""])
+            out.append(
+                [a, "(rtb ik_LM one by one: targets / sum of call times)", "", "", "", f"{rtb_tp:,.0f}", "1.0x", ""]
+            )
     return out
 
 
@@ -603,8 +754,7 @@ def _text_table(cells: list[list[str]], left: int = 2) -> list[str]:
 
 
 def _md_table(cells: list[list[str]], left: int = 2) -> list[str]:
-    out = ["| " + " | ".join(cells[0]) + " |",
-           "|" + "|".join(["---"] * left + ["---:"] * (len(cells[0]) - left)) + "|"]
+    out = ["| " + " | ".join(cells[0]) + " |", "|" + "|".join(["---"] * left + ["---:"] * (len(cells[0]) - left)) + "|"]
     return out + ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in cells[1:]]
 
 
@@ -623,9 +773,11 @@ def _failure_lines(report: dict) -> list[str]:
             for f in fails:
                 pe = "-" if f["pos_error"] is None else f"{f['pos_error']:.3g} m"
                 re = "-" if f["rot_error"] is None else f"{f['rot_error']:.3g} rad"
-                lines.append(f"{a} ({kind}): target {f['index']}: reason '{f['reason']}', "
-                             f"{f['iterations']} iterations, "
-                             f"pos {pe}, rot {re}, in limits {f['in_limits']}, claimed success {f['claimed_success']}")
+                lines.append(
+                    f"{a} ({kind}): target {f['index']}: reason '{f['reason']}', "
+                    f"{f['iterations']} iterations, "
+                    f"pos {pe}, rot {re}, in limits {f['in_limits']}, claimed success {f['claimed_success']}"
+                )
     return lines
 
 
@@ -673,9 +825,12 @@ def render_markdown(report: dict) -> str:
     md = [f"# icubkin inverse kinematics benchmark ({cfg['mode']}), {env['date']}", ""]
     md += [f"- {x}" for x in _header(report)]
     md += ["", "## One target per call", "", *_md_table(single_cells(report["arms"])), ""]
-    md += ["`failures: none/limits/error`: no answer / answer outside the joint limits / answer within them but "
-           "too far from the target. `claimed ok (wrongly)`: the library's own success flag (how many of those "
-           "failed the verification). `icubkin/this`: below 1.0x icubkin is faster.", ""]
+    md += [
+        "`failures: none/limits/error`: no answer / answer outside the joint limits / answer within them but "
+        "too far from the target. `claimed ok (wrongly)`: the library's own success flag (how many of those "
+        "failed the verification). `icubkin/this`: below 1.0x icubkin is faster.",
+        "",
+    ]
     md += ["## Batched", "", *_md_table(batch_cells(report["arms"])), ""]
     md += ["## Goals", ""] + [f"- {_goal_line(g)}" for g in report["goals"]]
     md += ["", "## icubkin default-method failures (verified)", ""] + [f"- {x}" for x in _failure_lines(report)]
@@ -733,11 +888,20 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--quick", action="store_true", help="100 targets per arm, 3 batch repeats (smoke test, < ~30 s)")
     p.add_argument("--no-cold", action="store_true", help="skip the empty-numba-cache first-call run")
     p.add_argument("--no-write", action="store_true", help="print only; write no results files")
-    p.add_argument("--skip", action="append", default=[], choices=[k for k in LIBS if k != SUBJECT],
-                   help="leave a reference out (repeatable)")
+    p.add_argument(
+        "--skip",
+        action="append",
+        default=[],
+        choices=[k for k in LIBS if k != SUBJECT],
+        help="leave a reference out (repeatable)",
+    )
     p.add_argument("--n-ikpy", type=int, default=None, help="how many targets ikpy solves (default: all)")
-    p.add_argument("--block", type=int, default=None,
-                   help="targets per interleaving block (default 20, quick 10; 1 = target by target)")
+    p.add_argument(
+        "--block",
+        type=int,
+        default=None,
+        help="targets per interleaving block (default 20, quick 10; 1 = target by target)",
+    )
     p.add_argument("--results-dir", type=Path, default=HERE / "results")
     p.add_argument("--first-calls-only", action="store_true", help=argparse.SUPPRESS)
     return p.parse_args(argv)
@@ -782,17 +946,26 @@ def main(argv=None) -> int:
         single = {key: summarise_run(ai, run) for key, run in runs.items()}
         batch, batch_fail = run_batch(arm, targets, cfg.batch_repeats)
         report_arms[ai] = {
-            "nq": arm.nq, "joint_names": list(arm.joint_names), "q0": q0.tolist(), "checks": checks,
-            "single": single, "batch": batch,
-            "icubkin_failures_single": icubkin_failures(runs[SUBJECT]), "icubkin_failures_batch": batch_fail,
+            "nq": arm.nq,
+            "joint_names": list(arm.joint_names),
+            "q0": q0.tolist(),
+            "checks": checks,
+            "single": single,
+            "batch": batch,
+            "icubkin_failures_single": icubkin_failures(runs[SUBJECT]),
+            "icubkin_failures_batch": batch_fail,
         }
         goals += goals_of(ai, single, batch)
     report = {
         "environment": environment(),
         "config": asdict(cfg),
         "seed": SEED,
-        "success_criterion": {"pos_m": TOL_POS, "rot_rad": TOL_ROT, "q_within_limits": True,
-                              "verified_with": "icubkin arm.fk + icubkin.ik.pose_errors"},
+        "success_criterion": {
+            "pos_m": TOL_POS,
+            "rot_rad": TOL_ROT,
+            "q_within_limits": True,
+            "verified_with": "icubkin arm.fk + icubkin.ik.pose_errors",
+        },
         "first_calls": first,
         "numba_cache": cache,
         "first_calls_cold": cold_first_calls() if cfg.cold else None,

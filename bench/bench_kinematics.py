@@ -391,13 +391,30 @@ def single_groups(s: Setup, cfg: Config) -> list[Group]:
         "pinocchio computeFrameJacobian(LOCAL_WORLD_ALIGNED)": pin_jac_case(s),
         **kdl_jac,
     }
-    note = ("computeFrameJacobian(model, data, q, ...) runs its own forward pass (checked: a stale or "
-            "fresh data gives the right Jacobian), so no forwardKinematics is timed with it.")
+    note = (
+        "computeFrameJacobian(model, data, q, ...) runs its own forward pass (checked: a stale or "
+        "fresh data gives the right Jacobian), so no forwardKinematics is timed with it."
+    )
     return [
-        Group("fk_single", "FK, one configuration per call (right arm, 10 joints)", 1, "icubkin arm.fk(q)",
-              fk, cfg.repeats_single, cfg.target_s),
-        Group("jac_single", "Jacobian, one configuration per call (right arm, 10 joints)", 1,
-              "icubkin arm.jacobian(q)", jac, cfg.repeats_single, cfg.target_s, [note]),
+        Group(
+            "fk_single",
+            "FK, one configuration per call (right arm, 10 joints)",
+            1,
+            "icubkin arm.fk(q)",
+            fk,
+            cfg.repeats_single,
+            cfg.target_s,
+        ),
+        Group(
+            "jac_single",
+            "Jacobian, one configuration per call (right arm, 10 joints)",
+            1,
+            "icubkin arm.jacobian(q)",
+            jac,
+            cfg.repeats_single,
+            cfg.target_s,
+            [note],
+        ),
     ]
 
 
@@ -421,8 +438,9 @@ def batch_groups(s: Setup, cfg: Config) -> list[Group]:
     }
     return [
         Group("fk_batch", f"FK, {B:,} configurations in one call", B, next(iter(fk)), fk, cfg.repeats_batch, 0.0),
-        Group("jac_batch", f"Jacobian, {B:,} configurations in one call", B, next(iter(jac)), jac,
-              cfg.repeats_batch, 0.0),
+        Group(
+            "jac_batch", f"Jacobian, {B:,} configurations in one call", B, next(iter(jac)), jac, cfg.repeats_batch, 0.0
+        ),
     ]
 
 
@@ -449,10 +467,26 @@ def tree_groups(s: Setup, cfg: Config) -> list[Group]:
         f"({Ba * 44 * 128 / 1e6:.0f} MB).",
     ]
     return [
-        Group("fk_all_single", "Whole-tree FK, one configuration (37 joints, 44 segment poses)", 1,
-              "icubkin robot.fk_all(q)", single, cfg.repeats_single, cfg.target_s, notes[:1]),
-        Group("fk_all_batch", f"Whole-tree FK, {Ba:,} configurations in one call", Ba, next(iter(batch)), batch,
-              cfg.repeats_batch, 0.0, notes[1:]),
+        Group(
+            "fk_all_single",
+            "Whole-tree FK, one configuration (37 joints, 44 segment poses)",
+            1,
+            "icubkin robot.fk_all(q)",
+            single,
+            cfg.repeats_single,
+            cfg.target_s,
+            notes[:1],
+        ),
+        Group(
+            "fk_all_batch",
+            f"Whole-tree FK, {Ba:,} configurations in one call",
+            Ba,
+            next(iter(batch)),
+            batch,
+            cfg.repeats_batch,
+            0.0,
+            notes[1:],
+        ),
     ]
 
 
@@ -478,10 +512,17 @@ def summarise(group: Group, timings: dict[str, Timing]) -> list[dict]:
     rows = []
     for label, t in timings.items():
         row = {
-            "group": group.key, "title": group.title, "case": label, "poses_per_call": group.poses,
-            "repeats": len(t.per_call), "calls_per_repeat": t.number,
-            "min_s_per_call": t.min, "median_s_per_call": t.median, "all_s_per_call": t.per_call,
-            "min_us_per_pose": t.min / group.poses * 1e6, "median_us_per_pose": t.median / group.poses * 1e6,
+            "group": group.key,
+            "title": group.title,
+            "case": label,
+            "poses_per_call": group.poses,
+            "repeats": len(t.per_call),
+            "calls_per_repeat": t.number,
+            "min_s_per_call": t.min,
+            "median_s_per_call": t.median,
+            "all_s_per_call": t.per_call,
+            "min_us_per_pose": t.min / group.poses * 1e6,
+            "median_us_per_pose": t.median / group.poses * 1e6,
             "is_subject": label == group.subject,
         }
         if label != group.subject:
@@ -558,7 +599,8 @@ def cache_stats() -> dict[str, dict[str, int]]:
             stats = getattr(disp, "stats", None)
             if stats is not None and hasattr(stats, "cache_hits"):
                 out[f"{mod.__name__.rsplit('.', 1)[-1]}.{name}"] = {
-                    "hits": sum(stats.cache_hits.values()), "misses": sum(stats.cache_misses.values()),
+                    "hits": sum(stats.cache_hits.values()),
+                    "misses": sum(stats.cache_misses.values()),
                 }
     return out
 
@@ -589,10 +631,12 @@ def cpu_model() -> str:
 
 def git_commit() -> str:
     try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
-                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=REPO, capture_output=True,
-                               text=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "src"], cwd=REPO, capture_output=True, text=True
+        ).stdout.strip()
         return head + ("+dirty(src)" if dirty else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -662,15 +706,32 @@ def _goal_cell(row: dict) -> str:
 
 def table_rows(rows: list[dict]) -> list[list[str]]:
     """Cells of the result table, one list per row (header first)."""
-    head = ["group", "case", "poses/call", "min us/pose", "median us/pose",
-            "icubkin/ref time (min)", "icubkin/ref time (median)", "throughput icubkin/ref", "goal"]
+    head = [
+        "group",
+        "case",
+        "poses/call",
+        "min us/pose",
+        "median us/pose",
+        "icubkin/ref time (min)",
+        "icubkin/ref time (median)",
+        "throughput icubkin/ref",
+        "goal",
+    ]
     out = [head]
     for r in rows:
-        out.append([
-            r["group"], r["case"], f"{r['poses_per_call']:,}", _fmt_us(r["min_us_per_pose"]),
-            _fmt_us(r["median_us_per_pose"]), _fmt_ratio(r, "ratio_min"), _fmt_ratio(r, "ratio_median"),
-            _fmt_ratio(r, "throughput_ratio_min") if r["poses_per_call"] > 1 else "-", _goal_cell(r),
-        ])
+        out.append(
+            [
+                r["group"],
+                r["case"],
+                f"{r['poses_per_call']:,}",
+                _fmt_us(r["min_us_per_pose"]),
+                _fmt_us(r["median_us_per_pose"]),
+                _fmt_ratio(r, "ratio_min"),
+                _fmt_ratio(r, "ratio_median"),
+                _fmt_ratio(r, "throughput_ratio_min") if r["poses_per_call"] > 1 else "-",
+                _goal_cell(r),
+            ]
+        )
     return out
 
 
@@ -702,8 +763,10 @@ def render_text(report: dict) -> str:
         lines += [f"cold first calls: {cold}"]
     lines += ["", *_text_table(table_rows(report["results"]))]
     lines += ["", "notes:"] + [f"  - {n}" for n in report["notes"]]
-    lines += ["", "goals:"] + [f"  {g['goal']} ({g['group']}): {g['measure']} {g['value']:.2f}x -> "
-                               f"{'MET' if g['met'] else 'NOT MET'}" for g in report["goals"]]
+    lines += ["", "goals:"] + [
+        f"  {g['goal']} ({g['group']}): {g['measure']} {g['value']:.2f}x -> {'MET' if g['met'] else 'NOT MET'}"
+        for g in report["goals"]
+    ]
     return "\n".join(lines)
 
 
@@ -751,8 +814,10 @@ def render_markdown(report: dict) -> str:
     md.append("|" + "|".join(["---", "---"] + ["---:"] * 6 + ["---"]) + "|")
     md += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in cells[1:]]
     md += ["", "## Goals", ""]
-    md += [f"- {g['goal']} ({g['group']}): {g['measure']} {g['value']:.2f}x, **{'met' if g['met'] else 'not met'}**"
-           for g in report["goals"]]
+    md += [
+        f"- {g['goal']} ({g['group']}): {g['measure']} {g['value']:.2f}x, **{'met' if g['met'] else 'not met'}**"
+        for g in report["goals"]
+    ]
     md += ["", "## Notes", ""] + [f"- {n}" for n in report["notes"]]
     md += ["", "## First calls (ms)", ""] + [f"- {k}: {v * 1e3:.1f}" for k, v in report["first_calls"].items()]
     cold = report.get("first_calls_cold")
@@ -769,15 +834,25 @@ def goals_of(rows: list[dict]) -> list[dict]:
             kind = GOALS[r["group"]][1]
             value = r["ratio_min"] if kind == "ratio" else r["throughput_ratio_min"]
             measure = "icubkin/ref time" if kind == "ratio" else "throughput icubkin/ref"
-            out.append({"group": r["group"], "goal": r["goal"], "against": r["case"], "measure": measure,
-                        "value": value, "met": r["goal_met"]})
+            out.append(
+                {
+                    "group": r["group"],
+                    "goal": r["goal"],
+                    "against": r["case"],
+                    "measure": measure,
+                    "value": value,
+                    "met": r["goal_met"],
+                }
+            )
     return out
 
 
 def write_results(report: dict, directory: Path) -> tuple[Path, Path]:
     """Write ``kinematics-<date>[-quick].json`` and ``.md`` under ``directory``."""
     directory.mkdir(parents=True, exist_ok=True)
-    stem = "kinematics-" + report["environment"]["date"][:10] + ("-quick" if report["config"]["mode"] == "quick" else "")
+    stem = (
+        "kinematics-" + report["environment"]["date"][:10] + ("-quick" if report["config"]["mode"] == "quick" else "")
+    )
     jp, mp = directory / f"{stem}.json", directory / f"{stem}.md"
     jp.write_text(json.dumps(report, indent=2) + "\n")
     mp.write_text(render_markdown(report))

@@ -63,8 +63,9 @@ def joint_steps(chain) -> tuple[list[tuple[np.ndarray, np.ndarray, float, float]
         if j.type == JointType.PRISMATIC:
             raise NotImplementedError("the IK references handle revolute and fixed joints")
         if j.type == JointType.REVOLUTE:
-            steps.append((acc @ trans(joint_point(seg)), np.asarray(j.axis, dtype=float), float(j.lower),
-                          float(j.upper)))
+            steps.append(
+                (acc @ trans(joint_point(seg)), np.asarray(j.axis, dtype=float), float(j.lower), float(j.upper))
+            )
             acc = post_frame(seg)
         else:
             acc = acc @ seg.f_tip
@@ -109,8 +110,7 @@ def _f(x: float) -> str:
 
 def _origin(T: np.ndarray) -> str:
     r, p, y = rpy_of(T[:3, :3])
-    return (f'<origin xyz="{_f(T[0, 3])} {_f(T[1, 3])} {_f(T[2, 3])}" '
-            f'rpy="{_f(r)} {_f(p)} {_f(y)}"/>')
+    return f'<origin xyz="{_f(T[0, 3])} {_f(T[1, 3])} {_f(T[2, 3])}" rpy="{_f(r)} {_f(p)} {_f(y)}"/>'
 
 
 def urdf_of_chain(chain, name: str = "icubkin_chain") -> tuple[str, str, str]:
@@ -129,21 +129,23 @@ def urdf_of_chain(chain, name: str = "icubkin_chain") -> tuple[str, str, str]:
         out += [
             f'  <link name="{child}"/>',
             f'  <joint name="{jn}" type="revolute">',
-            f'    <parent link="{parent}"/>', f'    <child link="{child}"/>',
-            f'    {_origin(M)}',
+            f'    <parent link="{parent}"/>',
+            f'    <child link="{child}"/>',
+            f"    {_origin(M)}",
             f'    <axis xyz="{_f(a[0])} {_f(a[1])} {_f(a[2])}"/>',
             f'    <limit lower="{_f(lo)}" upper="{_f(up)}" effort="100.0" velocity="10.0"/>',
-            '  </joint>',
+            "  </joint>",
         ]
         parent = child
     tip = chain.tip_name or "tip"
     out += [
         f'  <link name="{tip}"/>',
         f'  <joint name="{tip}__fixed" type="fixed">',
-        f'    <parent link="{parent}"/>', f'    <child link="{tip}"/>',
-        f'    {_origin(end)}',
-        '  </joint>',
-        '</robot>',
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{tip}"/>',
+        f"    {_origin(end)}",
+        "  </joint>",
+        "</robot>",
     ]
     return "\n".join(out) + "\n", BASE_LINK, tip
 
@@ -165,8 +167,17 @@ class RtbLM:
             threshold on ``E = 0.5 e^T e``, damping gain, damping method).
     """
 
-    def __init__(self, chain, q0, *, ilimit: int = 30, slimit: int = 100, tol: float = 1e-12, k: float = 1.0,
-                 method: str = "chan"):
+    def __init__(
+        self,
+        chain,
+        q0,
+        *,
+        ilimit: int = 30,
+        slimit: int = 100,
+        tol: float = 1e-12,
+        k: float = 1.0,
+        method: str = "chan",
+    ):
         import roboticstoolbox as rtb
         from spatialmath import SE3
 
@@ -217,8 +228,11 @@ class RtbLM:
 
         def result(raw):
             q, ok, it, searches, residual = raw
-            return np.asarray(q, dtype=float), bool(ok), {"iterations": int(it), "searches": int(searches),
-                                                          "residual": float(residual)}
+            return (
+                np.asarray(q, dtype=float),
+                bool(ok),
+                {"iterations": int(it), "searches": int(searches), "residual": float(residual)},
+            )
 
         return call, result
 
@@ -248,8 +262,9 @@ class TracIk:
             path = Path(d) / "chain.urdf"
             path.write_text(self.urdf)
             text = path.read_text()
-        self.solver = pytracik.TRAC_IK(base, tip, text, float(timeout), float(epsilon),
-                                       getattr(pytracik.SolveType, solve_type))
+        self.solver = pytracik.TRAC_IK(
+            base, tip, text, float(timeout), float(epsilon), getattr(pytracik.SolveType, solve_type)
+        )
         self.n = pytracik.get_num_joints(self.solver)
         if self.n != chain.nq:
             raise AssertionError(f"TRAC-IK chain has {self.n} joints, icubkin {chain.nq}")
@@ -299,8 +314,9 @@ class KdlNrJl:
             self.qmin[i], self.qmax[i] = float(chain.lower[i]), float(chain.upper[i])
             self.qinit[i] = float(q0[i])
         self.vel = K.ChainIkSolverVel_pinv(self.kc.chain)
-        self.solver = K.ChainIkSolverPos_NR_JL(self.kc.chain, self.qmin, self.qmax, self.kc.fk_solver, self.vel,
-                                               int(maxiter), float(eps))
+        self.solver = K.ChainIkSolverPos_NR_JL(
+            self.kc.chain, self.qmin, self.qmax, self.kc.fk_solver, self.vel, int(maxiter), float(eps)
+        )
         self.maxiter, self.eps = maxiter, eps
 
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -338,8 +354,7 @@ class IkPy:
         steps, end = joint_steps(chain)
         links = [OriginLink()]
         for (M, a, lo, up), jn in zip(steps, chain.joint_names):
-            links.append(URDFLink(jn, M[:3, 3].copy(), np.array(rpy_of(M[:3, :3])), rotation=a.copy(),
-                                  bounds=(lo, up)))
+            links.append(URDFLink(jn, M[:3, 3].copy(), np.array(rpy_of(M[:3, :3])), rotation=a.copy(), bounds=(lo, up)))
         links.append(URDFLink("tip", end[:3, 3].copy(), np.array(rpy_of(end[:3, :3])), joint_type="fixed"))
         mask = [False] + [True] * len(steps) + [False]
         self.chain = Chain(links, active_links_mask=mask, name="icubkin_chain")

@@ -188,12 +188,14 @@ def kdl_frame(K, T: np.ndarray):
 def frame_to_numpy(F) -> np.ndarray:
     """A numpy 4x4 from a ``KDL.Frame``, element by element."""
     M, p = F.M, F.p
-    return np.array([
-        [M[0, 0], M[0, 1], M[0, 2], p[0]],
-        [M[1, 0], M[1, 1], M[1, 2], p[1]],
-        [M[2, 0], M[2, 1], M[2, 2], p[2]],
-        [0.0, 0.0, 0.0, 1.0],
-    ])
+    return np.array(
+        [
+            [M[0, 0], M[0, 1], M[0, 2], p[0]],
+            [M[1, 0], M[1, 1], M[1, 2], p[1]],
+            [M[2, 0], M[2, 1], M[2, 2], p[2]],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
 
 
 def jacobian_to_numpy(J, n: int) -> np.ndarray:
@@ -293,9 +295,7 @@ class NumpyChain:
         """Rodrigues: rotations (B, 4, 4) about unit ``a`` (3,) by ``q`` (B,) [rad], into ``out``."""
         c, s = np.cos(q), np.sin(q)
         k = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
-        out[:, :3, :3] = (
-            c[:, None, None] * np.eye(3) + s[:, None, None] * k + (1.0 - c)[:, None, None] * np.outer(a, a)
-        )
+        out[:, :3, :3] = c[:, None, None] * np.eye(3) + s[:, None, None] * k + (1.0 - c)[:, None, None] * np.outer(a, a)
         return out
 
     def _walk(self, Q: np.ndarray, with_axes: bool):

@@ -33,8 +33,10 @@ ARM = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup
 LEG = ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")
 
 AGREE_1MM = ["torso_pitch", "torso_roll", "torso_yaw"] + [
-    f"{s}_{j}" for s in "rl" for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow",
-                                       "hip_pitch", "hip_roll", "hip_yaw")]
+    f"{s}_{j}"
+    for s in "rl"
+    for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "hip_pitch", "hip_roll", "hip_yaw")
+]
 WRISTS = [f"{s}_{j}" for s in "rl" for j in ("wrist_prosup", "wrist_pitch", "wrist_yaw")]
 KNEES = ["r_knee", "l_knee"]
 ANKLES = [f"{s}_ankle_{j}" for s in "rl" for j in ("pitch", "roll")]
@@ -207,8 +209,14 @@ def test_leg_lengths_dh_versus_appendix_b():
 
 
 def test_axes_agree_except_the_shoulders_and_two_left_arm_typos(rows):
-    special = {"r_shoulder_pitch", "r_shoulder_roll", "l_shoulder_pitch", "l_shoulder_roll",
-               "l_shoulder_yaw", "l_wrist_prosup"}
+    special = {
+        "r_shoulder_pitch",
+        "r_shoulder_roll",
+        "l_shoulder_pitch",
+        "l_shoulder_roll",
+        "l_shoulder_yaw",
+        "l_wrist_prosup",
+    }
     for name, r in rows.items():
         if name not in special:
             assert r["angle"] < 1e-6 and r["same_sign"], name
@@ -313,8 +321,7 @@ def test_neck_pitch_translation_typo():
     coord = np.array(b_row("neck_pitch")[1])
     trans = np.array(b_row("neck_pitch")[2])
     assert coord[1] == -0.00231 and trans[2] == -0.231
-    np.testing.assert_allclose(webots_coord("neck_pitch") - webots_coord("torso_yaw"), [0, 0.193, -0.00231],
-                               atol=1e-15)
+    np.testing.assert_allclose(webots_coord("neck_pitch") - webots_coord("torso_yaw"), [0, 0.193, -0.00231], atol=1e-15)
 
 
 def test_eyes_tilt_translation_lacks_z():
@@ -338,8 +345,15 @@ def test_shoulder_pitch_translation_typo():
 
 def test_the_translation_mismatches_are_exactly_those_listed():
     bad = {r["joint"]: r["error"] for r in gen.translation_checks() if r["error"] > 1e-6}
-    assert set(bad) == {"r_shoulder_pitch", "l_shoulder_pitch", "r_wrist_prosup", "l_wrist_prosup",
-                        "neck_pitch", "eyes_tilt", "l_eye_version"}
+    assert set(bad) == {
+        "r_shoulder_pitch",
+        "l_shoulder_pitch",
+        "r_wrist_prosup",
+        "l_wrist_prosup",
+        "neck_pitch",
+        "eyes_tilt",
+        "l_eye_version",
+    }
     assert bad["neck_pitch"] == pytest.approx(228.69, abs=0.005)
     assert bad["eyes_tilt"] == pytest.approx(53.99, abs=0.005)
     assert bad["l_eye_version"] == pytest.approx(68.0)
@@ -381,8 +395,19 @@ def test_head_joints_sit_at_the_matlab_coords(seed):
 
 def test_head_frames_are_root_aligned_at_q0(root):
     q = np.zeros(root.nq)
-    for name in ("neck_pitch", "neck_roll", "neck_yaw", "head", "eyes_tilt", "r_eye_version", "r_eye_vergence",
-                 "l_eye_version", "l_eye_vergence", "r_eye", "l_eye"):
+    for name in (
+        "neck_pitch",
+        "neck_roll",
+        "neck_yaw",
+        "head",
+        "eyes_tilt",
+        "r_eye_version",
+        "r_eye_vergence",
+        "l_eye_version",
+        "l_eye_vergence",
+        "r_eye",
+        "l_eye",
+    ):
         np.testing.assert_allclose(root.fk(q, name)[:3, :3], np.eye(3), atol=1e-15, err_msg=name)
 
 
@@ -528,8 +553,9 @@ def _seed_text():
 
 def _sections(part, prefix):
     heads = list(re.finditer(rf"^#+\s*({prefix}\.\d)\s+(.*)$", part, re.M))
-    return {h.group(1): part[h.end(): (nxt.start() if nxt else len(part))]
-            for h, nxt in zip(heads, heads[1:] + [None])}
+    return {
+        h.group(1): part[h.end() : (nxt.start() if nxt else len(part))] for h, nxt in zip(heads, heads[1:] + [None])
+    }
 
 
 def _alpha(cell):
@@ -543,15 +569,15 @@ def _alpha(cell):
 def _theta(cell):
     s = cell.strip().strip("$")
     m = re.search(r"\[\s*(-?[\d.]+)\s*;\s*(-?[\d.]+)\s*\]", s)
-    rest = (s[: m.start()] + s[m.end():]).replace(" ", "").strip("+")
+    rest = (s[: m.start()] + s[m.end() :]).replace(" ", "").strip("+")
     return (float(rest) if rest else 0.0), float(m.group(1)), float(m.group(2))
 
 
 @pytest.fixture(scope="module")
 def seed_appendices():
     text = _seed_text()
-    a = text[text.index("# Appendix A"): text.index("# Appendix B")]
-    b = text[text.index("# Appendix B"): text.index("# Bibliography")]
+    a = text[text.index("# Appendix A") : text.index("# Appendix B")]
+    b = text[text.index("# Appendix B") : text.index("# Bibliography")]
     A = {}
     for k, body in _sections(a, "A").items():
         A[k] = []
@@ -573,8 +599,12 @@ def seed_appendices():
 
 def test_appendix_a_transcription(seed_appendices):
     A, _, _ = seed_appendices
-    pairs = {"A.1": tables.TORSO + tables.RIGHT_ARM, "A.2": tables.TORSO + tables.LEFT_ARM,
-             "A.3": tables.RIGHT_LEG, "A.4": tables.LEFT_LEG}
+    pairs = {
+        "A.1": tables.TORSO + tables.RIGHT_ARM,
+        "A.2": tables.TORSO + tables.LEFT_ARM,
+        "A.3": tables.RIGHT_LEG,
+        "A.4": tables.LEFT_LEG,
+    }
     upside_down = []
     for k, ours in pairs.items():
         printed = A[k]
@@ -584,14 +614,24 @@ def test_appendix_a_transcription(seed_appendices):
             assert (min(p[5:]), max(p[5:])) == (o[5], o[6]), (k, p, o)
             if p[5] > p[6]:
                 upside_down.append((k, p[0]))
-    assert upside_down == [("A.1", "Shoulder pitch"), ("A.1", "Wrist pitch"),
-                           ("A.2", "Shoulder pitch"), ("A.2", "Wrist pitch")]
+    assert upside_down == [
+        ("A.1", "Shoulder pitch"),
+        ("A.1", "Wrist pitch"),
+        ("A.2", "Shoulder pitch"),
+        ("A.2", "Wrist pitch"),
+    ]
 
 
 def test_appendix_b_transcription_and_webots_coords(seed_appendices):
     _, B, headers = seed_appendices
-    groups = {"B.1": "torso", "B.2": "right_arm", "B.3": "left_arm", "B.4": "right_leg", "B.5": "left_leg",
-              "B.6": "head"}
+    groups = {
+        "B.1": "torso",
+        "B.2": "right_arm",
+        "B.3": "left_arm",
+        "B.4": "right_leg",
+        "B.5": "left_leg",
+        "B.6": "head",
+    }
     for k, group in groups.items():
         printed, ours = B[k], tables.APPENDIX_B[group]
         assert len(printed) == len(ours)

@@ -99,7 +99,7 @@ def test_imports_point_down(path):
     if own == ROOT:
         return
     bad = []
-    for target, _names, line, parts in _imports(path):
+    for _target, _names, line, parts in _imports(path):
         tgt = _pkg_of(parts)
         if tgt in (own, ROOT, "__version__") or tgt not in LAYERS:
             continue
@@ -114,7 +114,7 @@ def test_no_private_names_of_another_package(path):
     tree = ast.parse(path.read_text(), str(path))
     bad = []
     aliases: dict[str, str] = {}  # local name -> the icubkin package it is a module of
-    for target, names, line, parts in _imports(path):
+    for _target, names, line, parts in _imports(path):
         tgt = _pkg_of(parts)
         if tgt == own:
             continue
@@ -129,8 +129,13 @@ def test_no_private_names_of_another_package(path):
         if isinstance(node, ast.alias) and node.asname and node.name in aliases:
             aliases[node.asname] = aliases[node.name]
     for node in ast.walk(tree):
-        if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in aliases
-                and node.attr.startswith("_") and not node.attr.startswith("__")):
+        if (
+            isinstance(node, ast.Attribute)
+            and isinstance(node.value, ast.Name)
+            and node.value.id in aliases
+            and node.attr.startswith("_")
+            and not node.attr.startswith("__")
+        ):
             bad.append(f"line {node.lineno}: uses {node.value.id}.{node.attr}, private to {aliases[node.value.id]}")
     assert not bad, "\n".join(bad)
 

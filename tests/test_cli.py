@@ -93,5 +93,6 @@ def test_the_installed_console_script_runs_and_agrees_with_the_module():
     assert a["tip"] == b["tip"] == "r_hand" and a["q"] == b["q"]
     np.testing.assert_allclose(np.array(a["pose"]), np.array(b["pose"]), rtol=0, atol=1e-15)
     chain = icub().chain("r_hand")
-    np.testing.assert_allclose(np.array(a["pose"]), chain.fk(chain.q_from_dict({"r_elbow": np.deg2rad(106)})),
-                               rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        np.array(a["pose"]), chain.fk(chain.q_from_dict({"r_elbow": np.deg2rad(106)})), rtol=0, atol=1e-15
+    )

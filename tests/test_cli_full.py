@@ -27,8 +27,21 @@ def _subcommands():
 
 def test_the_command_line_is_complete():
     names = set(_subcommands())
-    assert {"fk", "jacobian", "ik", "reach", "reproduce", "export", "export-urdf", "export-mjcf", "sim", "view",
-            "bench", "info", "demo"} <= names
+    assert {
+        "fk",
+        "jacobian",
+        "ik",
+        "reach",
+        "reproduce",
+        "export",
+        "export-urdf",
+        "export-mjcf",
+        "sim",
+        "view",
+        "bench",
+        "info",
+        "demo",
+    } <= names
 
 
 def test_the_frame_choices_come_from_the_frame_enum():
@@ -37,8 +50,9 @@ def test_the_frame_choices_come_from_the_frame_enum():
     frames = [f.value for f in IcubFrame]
     p = cli.build_parser()
     sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
-    parsers = {n: sub.choices[n] for n in ("fk", "jacobian", "ik", "reach", "info", "export", "export-urdf",
-                                           "export-mjcf")}
+    parsers = {
+        n: sub.choices[n] for n in ("fk", "jacobian", "ik", "reach", "info", "export", "export-urdf", "export-mjcf")
+    }
     ssub = next(a for a in sub.choices["sim"]._actions if isinstance(a, argparse._SubParsersAction))
     parsers["sim circle"] = ssub.choices["circle"]
     for name, parser in parsers.items():

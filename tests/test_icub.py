@@ -10,19 +10,23 @@ from icubkin import spatial
 from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame
 
 # Figure 6.1 (b): KDL's end-effector frame of the torso + right arm chain, as printed (Webots frame).
-FIG_6_1 = np.array([
-    [6.71e-17, 2.96e-16, -1, 0.0941161],
-    [0.27559, -0.961275, -2.4e-16, 0.0636638],
-    [-0.961275, -0.27559, -1.39e-16, -0.201513],
-    [0, 0, 0, 1],
-])
+FIG_6_1 = np.array(
+    [
+        [6.71e-17, 2.96e-16, -1, 0.0941161],
+        [0.27559, -0.961275, -2.4e-16, 0.0636638],
+        [-0.961275, -0.27559, -1.39e-16, -0.201513],
+        [0, 0, 0, 1],
+    ]
+)
 # Figure 6.2 (c) = (d): the left arm, as a chain and in the tree.
-FIG_6_2 = np.array([
-    [1.25e-16, 6.87e-17, -1, -0.0941161],
-    [0.27559, -0.961275, -3.17e-17, 0.0636638],
-    [-0.961275, -0.27559, -1.39e-16, -0.201513],
-    [0, 0, 0, 1],
-])
+FIG_6_2 = np.array(
+    [
+        [1.25e-16, 6.87e-17, -1, -0.0941161],
+        [0.27559, -0.961275, -3.17e-17, 0.0636638],
+        [-0.961275, -0.27559, -1.39e-16, -0.201513],
+        [0, 0, 0, 1],
+    ]
+)
 
 
 def agrees_to_printed_digits(ours, printed):
@@ -59,18 +63,39 @@ def test_figure_6_2_left_arm_chain_and_tree(webots):
 def test_joint_and_segment_names(robot):
     arm = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup", "wrist_pitch", "wrist_yaw"]
     leg = ["hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll"]
-    head = ["neck_pitch", "neck_roll", "neck_yaw", "eyes_tilt", "r_eye_version", "r_eye_vergence",
-            "l_eye_version", "l_eye_vergence"]
-    expected = ["torso_pitch", "torso_roll", "torso_yaw"] + [f"{s}_{j}" for s in "rl" for j in arm] + \
-        [f"{s}_{j}" for s in "rl" for j in leg] + head
+    head = [
+        "neck_pitch",
+        "neck_roll",
+        "neck_yaw",
+        "eyes_tilt",
+        "r_eye_version",
+        "r_eye_vergence",
+        "l_eye_version",
+        "l_eye_vergence",
+    ]
+    expected = (
+        ["torso_pitch", "torso_roll", "torso_yaw"]
+        + [f"{s}_{j}" for s in "rl" for j in arm]
+        + [f"{s}_{j}" for s in "rl" for j in leg]
+        + head
+    )
     assert sorted(robot.joint_names) == sorted(expected)
     for name in expected + ["r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye"]:
         assert name in robot.segment_names
     assert robot.chain("r_hand").nq == 10
     assert robot.chain("r_hand", base="torso_yaw").joint_names == tuple(f"r_{j}" for j in arm)
     assert robot.chain("l_foot").joint_names == tuple(f"l_{j}" for j in leg)
-    assert robot.chain("r_eye").joint_names == ("torso_pitch", "torso_roll", "torso_yaw", "neck_pitch", "neck_roll",
-                                               "neck_yaw", "eyes_tilt", "r_eye_version", "r_eye_vergence")
+    assert robot.chain("r_eye").joint_names == (
+        "torso_pitch",
+        "torso_roll",
+        "torso_yaw",
+        "neck_pitch",
+        "neck_roll",
+        "neck_yaw",
+        "eyes_tilt",
+        "r_eye_version",
+        "r_eye_vergence",
+    )
 
 
 def test_limits_are_the_tables_intervals(robot):

@@ -87,6 +87,7 @@ def test_position_only_and_frozen_torso(robot):
     assert sol2.success and sol2.q[0] == 0.0 and sol2.q[1] == 0.0
 
 
+@pytest.mark.slow
 def test_both_hands_with_a_shared_torso(robot):
     Q = robot.sample_q(500, seed=5)
     targets = {"r_hand": robot.fk(Q, "r_hand"), "l_hand": robot.fk(Q, "l_hand")}

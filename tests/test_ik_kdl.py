@@ -22,7 +22,6 @@ configurations that differ.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
@@ -34,28 +33,54 @@ from icubkin.ik.result import IKReason, IKResult
 Q_TOL = 1e-8
 
 
-
-
 def _velocity(spec: dict) -> dict:
     """An oracle velocity spec as solve_velocity options."""
     if spec["solver"] == "pinv":
         return {"method": "pinv", "eps": spec["eps"]}
-    return {"method": "wdls", "eps": spec["eps"], "lam": spec["lam"], "joint_weights": np.array(spec["wq"]),
-            "task_weights": np.array(spec["wx"])}
+    return {
+        "method": "wdls",
+        "eps": spec["eps"],
+        "lam": spec["lam"],
+        "joint_weights": np.array(spec["wq"]),
+        "task_weights": np.array(spec["wx"]),
+    }
 
 
 def _run(chains, case):
     ch = chains[case["chain"]]
     if case["kind"] == "nr_jl":
-        return K.kdl_nr_jl(ch, case["targets"], case["q0"], lower=case["lower"], upper=case["upper"],
-                           maxiter=case["maxiter"], eps=case["eps"], velocity=_velocity(case["vel"]),
-                           return_code=True)
+        return K.kdl_nr_jl(
+            ch,
+            case["targets"],
+            case["q0"],
+            lower=case["lower"],
+            upper=case["upper"],
+            maxiter=case["maxiter"],
+            eps=case["eps"],
+            velocity=_velocity(case["vel"]),
+            return_code=True,
+        )
     if case["kind"] == "nr":
-        return K.kdl_nr(ch, case["targets"], case["q0"], maxiter=case["maxiter"], eps=case["eps"],
-                        velocity=_velocity(case["vel"]), return_code=True)
+        return K.kdl_nr(
+            ch,
+            case["targets"],
+            case["q0"],
+            maxiter=case["maxiter"],
+            eps=case["eps"],
+            velocity=_velocity(case["vel"]),
+            return_code=True,
+        )
     kw = {} if case["L"] is None else {"weights": case["L"]}
-    return K.kdl_lma(ch, case["targets"], case["q0"], eps=case["eps"], maxiter=case["maxiter"],
-                     eps_joints=case["eps_joints"], return_code=True, **kw)
+    return K.kdl_lma(
+        ch,
+        case["targets"],
+        case["q0"],
+        eps=case["eps"],
+        maxiter=case["maxiter"],
+        eps_joints=case["eps_joints"],
+        return_code=True,
+        **kw,
+    )
 
 
 def _compare(kdl, name):
@@ -163,8 +188,10 @@ def test_nr_from_the_clipped_zeros_parts_from_kdl_only_by_amplified_rounding(kdl
         assert np.array_equal(code, kc)
     n_diff, n_wild = _check_nr(kdl, f"nr_far_{name}_100")
     assert n_diff <= n_wild
-    print(f"\nNR from clip(0), {name}: {n_diff}/50 configurations differ from KDL's, "
-          f"{n_wild}/50 KDL answers have a joint beyond 2 pi")
+    print(
+        f"\nNR from clip(0), {name}: {n_diff}/50 configurations differ from KDL's, "
+        f"{n_wild}/50 KDL answers have a joint beyond 2 pi"
+    )
 
 
 @pytest.mark.parametrize("lam", [0.0, 0.2])
@@ -190,7 +217,7 @@ def test_where_kdl_steps_are_nan_ours_stay_finite(kdl):
     assert np.all(np.isfinite(res.q))
     arm = chains["arm"]
     assert np.all((res.q >= arm.lower) & (res.q <= arm.upper))
-    assert np.array_equal(code, kc)                      # both run to maxiter: KDL's NaN never converges
+    assert np.array_equal(code, kc)  # both run to maxiter: KDL's NaN never converges
     assert np.all(~res.success)
     assert np.median(res.pos_error) < 0.05
 
@@ -210,7 +237,7 @@ def test_result_shapes_and_fields(arm):
     assert one.success and one.reason == IKReason.CONVERGED.value and one.iterations > 0
     batch = K.kdl_nr_jl(arm, T.reshape(2, 3, 4, 4), q0)
     assert batch.q.shape == (2, 3, 10) and batch.success.shape == (2, 3) and batch.reason.shape == (2, 3)
-    res, code = K.kdl_nr(arm, T[:2], Q[:2], return_code=True)   # already there: first test passes
+    res, code = K.kdl_nr(arm, T[:2], Q[:2], return_code=True)  # already there: first test passes
     assert np.all(res.success) and np.all(code == K.E_NOERROR) and np.all(res.iterations == 1)
 
 
@@ -236,7 +263,7 @@ def test_nr_jl_clamps_to_the_given_limits(arm):
 
 def test_unreachable_target_is_reported_not_raised(arm):
     T = np.eye(4)
-    T[:3, 3] = (2.0, 0.0, 0.0)   # 2 m away
+    T[:3, 3] = (2.0, 0.0, 0.0)  # 2 m away
     q0 = np.clip(np.zeros(10), arm.lower, arm.upper)
     for fn in (K.kdl_nr_jl, K.kdl_lma, K.kdl_nr):
         r = fn(arm, T, q0, maxiter=50)

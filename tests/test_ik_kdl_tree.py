@@ -61,8 +61,15 @@ def test_two_hands_reached_and_torso_frozen(robot):
     start[3:17] += 0.1  # near the answer, as NR needs
     start = np.clip(start, robot.lower, robot.upper)
     targets = {"r_hand": robot.fk(q, "r_hand"), "l_hand": robot.fk(q, "l_hand")}
-    sol = robot.ik(targets, start, method="nr_jl", frozen=["torso_pitch", "torso_roll", "torso_yaw"],
-                   velocity=dict(lam=0.01), max_iter=200, tol_pos=1e-9)
+    sol = robot.ik(
+        targets,
+        start,
+        method="nr_jl",
+        frozen=["torso_pitch", "torso_roll", "torso_yaw"],
+        velocity=dict(lam=0.01),
+        max_iter=200,
+        tol_pos=1e-9,
+    )
     assert sol.success and sol.pos_error < 1e-6
     np.testing.assert_array_equal(sol.q[:3], np.zeros(3))
 

@@ -9,7 +9,6 @@ The other tests need no oracle.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
@@ -18,8 +17,6 @@ from icubkin.errors import ModelError, NonFiniteError, ShapeError
 from icubkin.ik.velocity import ik_velocity, solve_velocity, weight_matrix
 
 TOL = 1e-9  # on |ours - KDL| / max(1, max |qdot_KDL|) per case
-
-
 
 
 def _scaled_diff(ours, theirs) -> np.ndarray:
@@ -53,10 +50,16 @@ def _per_row(J, case, method, **kw):
     n = J.shape[-1]
     out, infos = np.zeros((len(J), n)), []
     for i in range(len(J)):
-        out[i], info = solve_velocity(J[i], case["twist"][i], lam=case["lam"][i] if "lam" in case else 0.0,
-                                      joint_weights=case["wq"][i] if "wq" in case else None,
-                                      task_weights=case["wx"][i] if "wx" in case else None,
-                                      method=method, return_info=True, **kw)
+        out[i], info = solve_velocity(
+            J[i],
+            case["twist"][i],
+            lam=case["lam"][i] if "lam" in case else 0.0,
+            joint_weights=case["wq"][i] if "wq" in case else None,
+            task_weights=case["wx"][i] if "wx" in case else None,
+            method=method,
+            return_info=True,
+            **kw,
+        )
         infos.append(info)
     return out, infos
 
@@ -164,8 +167,12 @@ def test_wdls_where_kdl_is_nan_ours_is_the_minimum_norm_answer(kdl, kdl_ik_oracl
         ours0, theirs0, J, case = by_lam[0.0]
         nan_rows = ~np.all(np.isfinite(theirs0), axis=1)
         nan_cases += int(nan_rows.sum())
-        min_norm = np.array([case["wq"][i] @ np.linalg.pinv(case["wx"][i] @ J[i] @ case["wq"][i])
-                             @ case["wx"][i] @ case["twist"][i] for i in range(len(J))])
+        min_norm = np.array(
+            [
+                case["wq"][i] @ np.linalg.pinv(case["wx"][i] @ J[i] @ case["wq"][i]) @ case["wx"][i] @ case["twist"][i]
+                for i in range(len(J))
+            ]
+        )
         assert np.abs(ours0 - min_norm).max() <= 1e-9, f"{spec}: not the minimum-norm answer"
         limit = by_lam[1e-3][1]  # KDL at a small positive lambda
         assert np.abs(ours0 - limit).max() <= 1e-8, f"{spec}: not KDL's lambda -> 0+ limit"
@@ -196,8 +203,16 @@ def test_pinv_nso_equals_kdl(kdl, name, eps, alpha):
     key = f"nso_{name}_{eps}_{alpha}"
     case = cases[key]
     J = chains[name].jacobian(case["q"])
-    ours = solve_velocity(J, case["twist"], method="pinv", eps=eps, q=case["q"], q_preferred=case["opt_pos"],
-                          null_weights=case["weights"], null_gain=alpha)
+    ours = solve_velocity(
+        J,
+        case["twist"],
+        method="pinv",
+        eps=eps,
+        q=case["q"],
+        q_preferred=case["opt_pos"],
+        null_weights=case["weights"],
+        null_gain=alpha,
+    )
     theirs = out[f"{key}|qdot"]
     assert _scaled_diff(ours, theirs).max() <= TOL
     assert np.all(out[f"{key}|rc"] == 0)
@@ -233,7 +248,7 @@ def test_dls_is_the_seeds_formula_with_lam_squared(samples):
     for lam in (0.05, 0.2):
         for i in range(5):
             ours = solve_velocity(J[i], V[i], lam=lam, method="dls", joint_weights=np.diag(Wq))
-            ref = _svd_formula(J[i], V[i], lambda s: s / (s * s + lam * lam), Wq)
+            ref = _svd_formula(J[i], V[i], lambda s, lam=lam: s / (s * s + lam * lam), Wq)
             assert np.abs(ours - ref).max() <= 1e-12
     seed_lambda = 0.04
     ours = solve_velocity(J[0], V[0], lam=np.sqrt(seed_lambda), method="dls")
@@ -300,7 +315,7 @@ def test_never_nan(samples, method):
     rng = np.random.default_rng(5)
     singular = J[:4].copy()
     singular[:, :, 5:] = 0.0
-    singular[:, 3, :] = singular[:, 4, :]     # rank < 6
+    singular[:, 3, :] = singular[:, 4, :]  # rank < 6
     cases = [
         (J[:4], {"joint_weights": np.zeros(10)}),
         (J[:4], {"task_weights": np.zeros(6)}),
@@ -333,8 +348,7 @@ def test_batched_equals_one_by_one(samples):
     _, J, V = samples
     kw = dict(lam=0.2, joint_weights=[0.5, 1, 1, 2, 1, 1, 0.3, 1, 1, 1], task_weights=[1, 1, 1, 0.5, 0.5, 0.5])
     for method in ("pinv", "wdls", "dls"):
-        batch, info = solve_velocity(J.reshape(4, 5, 6, 10), V.reshape(4, 5, 6), method=method, return_info=True,
-                                     **kw)
+        batch, info = solve_velocity(J.reshape(4, 5, 6, 10), V.reshape(4, 5, 6), method=method, return_info=True, **kw)
         assert batch.shape == (4, 5, 10) and info.sigma_min.shape == (4, 5) and info.singular.shape == (4, 5)
         single = np.array([solve_velocity(J[i], V[i], method=method, **kw) for i in range(20)])
         assert np.abs(batch.reshape(20, 10) - single).max() <= 1e-12
@@ -356,8 +370,9 @@ def test_null_space_motion_leaves_the_tip_alone_and_moves_toward_the_preference(
     w = [0, 0, 0, 1, 1, 1, 1, 1, 1, 1] if method != "pinv" else None
     for i in range(5):
         base = solve_velocity(J[i], V[i], method=method, lam=0.05, joint_weights=w)
-        nso = solve_velocity(J[i], V[i], method=method, lam=0.05, joint_weights=w, q=Q[i], q_preferred=qp,
-                             null_gain=0.5)
+        nso = solve_velocity(
+            J[i], V[i], method=method, lam=0.05, joint_weights=w, q=Q[i], q_preferred=qp, null_gain=0.5
+        )
         d = nso - base
         assert np.abs(J[i] @ d).max() <= 1e-9, "the null-space term moves the tip"
         assert np.linalg.norm(d) > 1e-6
@@ -407,9 +422,9 @@ def test_validation_errors(samples):
     M = np.eye(6)
     M[0, 1] = 0.5
     with pytest.raises(ModelError):
-        solve_velocity(J0, v0, task_weights=M)                 # not symmetric
+        solve_velocity(J0, v0, task_weights=M)  # not symmetric
     with pytest.raises(ModelError):
-        solve_velocity(J0, v0, task_weights=-np.eye(6))        # not positive semi-definite
+        solve_velocity(J0, v0, task_weights=-np.eye(6))  # not positive semi-definite
     with pytest.raises(ModelError):
         solve_velocity(J0, v0, method="svd")
     with pytest.raises(ModelError):
@@ -419,7 +434,7 @@ def test_validation_errors(samples):
     with pytest.raises(NonFiniteError):
         solve_velocity(J0, v0, lam=np.nan)
     with pytest.raises(ShapeError):
-        solve_velocity(J0, v0, q_preferred=np.zeros(10))        # needs q
+        solve_velocity(J0, v0, q_preferred=np.zeros(10))  # needs q
     with pytest.raises(ModelError):
         solve_velocity(J0, v0, q=np.zeros(10), q_preferred=np.zeros(10), null_weights=-np.ones(10))
     for err in (ShapeError, NonFiniteError, ModelError):

@@ -19,8 +19,7 @@ import icubkin
 from icubkin import spatial
 from icubkin.errors import ModelError, UnknownNameError
 from icubkin.io.urdf import CoupledTree, load_urdf, urdf_string
-from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame
-from icubkin.robots.icub import ikin
+from icubkin.robots.icub import FRAME_ROTATIONS, IcubFrame, ikin
 from icubkin.robots.icub.ikin import build_ikin, ikin_tree
 
 REPO = Path(__file__).resolve().parents[1]
@@ -48,18 +47,27 @@ def _chains(parts, qd):
         H = np.array(ikin.H0_LEG[parts["legs"]], dtype=float)
         H[1, 3] *= 1 if s == "r" else -1
         out[f"{s}_foot"] = ikin_chain(H, ikin.LEG[parts["legs"], s], [qd[f"{s}_{j}"] for j in LEG])
-        out[f"{s}_eye"] = ikin_chain(ikin.H0["v1"], ikin.EYE[ev, s], torso + neck + [qd["eyes_tilt"], qd[f"{s}_eye_pan"]])
+        out[f"{s}_eye"] = ikin_chain(
+            ikin.H0["v1"], ikin.EYE[ev, s], torso + neck + [qd["eyes_tilt"], qd[f"{s}_eye_pan"]]
+        )
     rows, hn, shift = ikin.INERTIAL[parts["head"]]
     out["head_imu"] = ikin_chain(ikin.H0["v1"], rows, torso + neck, np.array(hn) @ spatial.translation(*shift))
     center = list(ikin.EYE[ev, "r"])
-    center[6] = (0.0, 0.0) + center[6][2:]          # iCubHeadCenter: link 6 with d = 0, tilt and pan blocked at 0
+    center[6] = (0.0, 0.0) + center[6][2:]  # iCubHeadCenter: link 6 with d = 0, tilt and pan blocked at 0
     out["head"] = ikin_chain(ikin.H0["v1"], center, torso + neck + [0.0, 0.0])
     return out
 
 
-@pytest.mark.parametrize("version, parts", [
-    ("v1", {}), ("v2", {}), ("v2.5", {}), ("v1", {"arms": "v1.7"}), ("v2.5", {"head": "v1", "legs": "v1"}),
-])
+@pytest.mark.parametrize(
+    "version, parts",
+    [
+        ("v1", {}),
+        ("v2", {}),
+        ("v2.5", {}),
+        ("v1", {"arms": "v1.7"}),
+        ("v2.5", {"head": "v1", "legs": "v1"}),
+    ],
+)
 def test_every_chain_is_ikins_dh_product(version, parts):
     tree = ikin_tree(version, **parts)
     p = dict(ikin.VERSIONS[version], **parts)
@@ -91,8 +99,14 @@ def test_names_are_the_seed_models_where_the_joints_exist():
     assert set(TIPS) <= set(tree.segment_names)
     # and the joints turn about the axes their names say (root frame at q = 0)
     J = tree.jacobian(np.zeros(tree.nq), "head")
-    for name, k in (("torso_roll", 0), ("torso_pitch", 1), ("torso_yaw", 2), ("neck_roll", 0), ("neck_pitch", 1),
-                    ("neck_yaw", 2)):
+    for name, k in (
+        ("torso_roll", 0),
+        ("torso_pitch", 1),
+        ("torso_yaw", 2),
+        ("neck_roll", 0),
+        ("neck_pitch", 1),
+        ("neck_yaw", 2),
+    ):
         w = J[3:, tree.joint_names.index(name)]
         assert abs(abs(w[k]) - 1.0) < 1e-12, name
 
@@ -112,7 +126,7 @@ def test_eyes_version_and_vergence_drive_the_pans():
     model = build_ikin("v2.5")
     assert isinstance(model, CoupledTree)
     names = model.joint_names
-    head = names[names.index("neck_pitch"):names.index("neck_pitch") + 6]
+    head = names[names.index("neck_pitch") : names.index("neck_pitch") + 6]
     assert head == ("neck_pitch", "neck_roll", "neck_yaw", "eyes_tilt", "eyes_version", "eyes_vergence")
     assert "l_eye_pan" not in names and model.nq == model.tree.nq
     q = model.sample_q(seed=2)
@@ -192,10 +206,10 @@ def gen():
 
 def test_v1_is_the_dh_generated_urdf_at_hands_and_feet(gen):
     c = gen.compare("v1", "iCubLisboa01")
-    assert c["hand"]["pos_max"] < 0.2 and c["hand"]["rot_max"] < 0.01      # mm, deg
+    assert c["hand"]["pos_max"] < 0.2 and c["hand"]["rot_max"] < 0.01  # mm, deg
     assert c["foot"]["pos_max"] < 0.01 and c["foot"]["rot_max"] < 0.01
     assert gen.compare("v1", "iCubNancy01", legs="v2.5")["foot"]["pos_max"] < 0.5
-    assert gen.compare("v1", "iCubGenova03")["hand"]["pos_max"] < 0.2     # its "arms V2" are iKin's v1
+    assert gen.compare("v1", "iCubGenova03")["hand"]["pos_max"] < 0.2  # its "arms V2" are iKin's v1
 
 
 def test_v2_5_is_the_cad_urdfs_to_a_centimetre(gen):
@@ -209,7 +223,9 @@ def test_v2_5_is_the_cad_urdfs_to_a_centimetre(gen):
 def test_the_seed_model_differs_by_joint_signs(gen):
     seed = icubkin.icub()
     flips = gen.flipped_joints(seed, ikin_tree("v1"))
-    assert flips == [f"{s}_{j}" for s in "rl" for j in ("hip_roll", "hip_yaw", "ankle_pitch", "ankle_roll")] + ["neck_roll"]
+    assert flips == [f"{s}_{j}" for s in "rl" for j in ("hip_roll", "hip_yaw", "ankle_pitch", "ankle_roll")] + [
+        "neck_roll"
+    ]
     aligned = gen.seed_vs_ikin("v1", align_signs=True)
     assert aligned["foot"]["pos_max"] < 1e-6
     assert gen.seed_vs_ikin("v1")["foot"]["pos_max"] > 500

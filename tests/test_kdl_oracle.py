@@ -85,7 +85,7 @@ def _printed(values, sig: int) -> tuple[np.ndarray, np.ndarray]:
             tols.append(1e-12)
             continue
         decimals = len(s.split(".")[1]) if "." in s else 0
-        tol = min(0.5 * 10.0 ** -decimals, 0.5 * 10.0 ** (np.floor(np.log10(abs(v))) - (sig - 1)))
+        tol = min(0.5 * 10.0**-decimals, 0.5 * 10.0 ** (np.floor(np.log10(abs(v))) - (sig - 1)))
         vals.append(v)
         tols.append(tol + 1e-15)
     shape = np.shape(values)
@@ -107,8 +107,10 @@ def _assert_close(actual, expected, tol, what):
     worst = float(err.max()) if err.size else 0.0
     if not worst <= tol:  # also catches NaN
         where = np.unravel_index(int(np.nanargmax(err)), err.shape)
-        pytest.fail(f"{what}: max abs difference {worst:.3e} > {tol:.0e} at index {where}: "
-                    f"icubkin {actual[where]!r} vs oracle {expected[where]!r}")
+        pytest.fail(
+            f"{what}: max abs difference {worst:.3e} > {tol:.0e} at index {where}: "
+            f"icubkin {actual[where]!r} vs oracle {expected[where]!r}"
+        )
     return worst
 
 
@@ -126,7 +128,9 @@ def _pykdl_problem() -> str | None:
     if not Path(SYSTEM_PYTHON).exists():
         return f"{SYSTEM_PYTHON} does not exist"
     try:
-        r = subprocess.run([SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120, check=False)
+        r = subprocess.run(
+            [SYSTEM_PYTHON, "-c", "import PyKDL"], capture_output=True, text=True, timeout=120, check=False
+        )
     except (OSError, subprocess.TimeoutExpired) as exc:
         return f"{SYSTEM_PYTHON} -c 'import PyKDL' could not run: {exc}"
     if r.returncode != 0:
@@ -170,14 +174,26 @@ def oracle(tmp_path_factory) -> Oracle:
     add("fig_6_1", "webots", _figure_q(w, {"r_elbow": 1.85}))
     add("fig_6_2_chain", "webots", _figure_q(w, {"l_elbow": 1.85}))
     add("fig_6_2_tree", "webots", _figure_q(w, {"l_elbow": 1.85, "r_elbow": 0.1}))
-    request = {"tables": str(TABLES), "joint_names": list(names), "tips": list(TIPS),
-               "based_chains": [list(b) for b in BASED], "cases": cases}
+    request = {
+        "tables": str(TABLES),
+        "joint_names": list(names),
+        "tips": list(TIPS),
+        "based_chains": [list(b) for b in BASED],
+        "cases": cases,
+    }
     req_path = work / "request.json"
     req_path.write_text(json.dumps(request))
     out_path, meta_path = work / "kdl.npz", work / "kdl_meta.json"
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}  # keep the venv out
-    proc = subprocess.run([SYSTEM_PYTHON, str(ORACLE), str(req_path), str(out_path), str(meta_path)],
-                          capture_output=True, text=True, timeout=600, cwd=str(work), env=env, check=False)
+    proc = subprocess.run(
+        [SYSTEM_PYTHON, str(ORACLE), str(req_path), str(out_path), str(meta_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        cwd=str(work),
+        env=env,
+        check=False,
+    )
     if proc.returncode != 0:
         pytest.fail(f"the KDL oracle failed (rc {proc.returncode}):\n{proc.stderr[-4000:]}", pytrace=False)
     with np.load(out_path) as npz:
@@ -321,8 +337,9 @@ def test_icubkin_tree_equals_chain(oracle, frame, tip):
     Qc = Q[:, cols]
     T_tree = robot.fk(Q, tip)
     _assert_close(chain.fk(Qc), T_tree, FK_TOL, f"[{frame}] icubkin chain vs tree FK of {tip}")
-    _assert_close(robot.fk_all(Q)[:, robot.segment_names.index(tip)], T_tree, FK_TOL,
-                  f"[{frame}] icubkin fk_all vs fk of {tip}")
+    _assert_close(
+        robot.fk_all(Q)[:, robot.segment_names.index(tip)], T_tree, FK_TOL, f"[{frame}] icubkin fk_all vs fk of {tip}"
+    )
     for k, s in enumerate(chain.segment_names):
         _assert_close(chain.fk_all(Qc)[:, k], robot.fk(Q, s), FK_TOL, f"[{frame}] icubkin chain.fk_all[{s}] vs tree")
     J_tree = robot.jacobian(Q, tip)
@@ -339,8 +356,12 @@ def test_kdl_tree_equals_chain(oracle, frame, tip):
     d = oracle.data
     _assert_close(d[f"{frame}|tree_fk|{tip}"], d[f"{frame}|chain_fk|{tip}"], FK_TOL, f"[{frame}] KDL tree vs chain FK")
     cols = _cols(robot, oracle.meta["frames"][frame]["chains"][tip]["joints"])
-    _assert_close(d[f"{frame}|tree_jac|{tip}"][..., cols], d[f"{frame}|chain_jac|{tip}"], JAC_TOL,
-                  f"[{frame}] KDL tree vs chain Jacobian")
+    _assert_close(
+        d[f"{frame}|tree_jac|{tip}"][..., cols],
+        d[f"{frame}|chain_jac|{tip}"],
+        JAC_TOL,
+        f"[{frame}] KDL tree vs chain Jacobian",
+    )
 
 
 # --- chains whose base is not the root (KDL's Tree::getChain) -----------------------------------

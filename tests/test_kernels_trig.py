@@ -10,8 +10,7 @@ libm through Python's ``math``, numba 0.68.1) that holds for most arguments but 
 
 For kinematics the absolute error is what matters (poses are compared entry by entry, in metres and
 unitless), so the tests below bound what holds, about 100x the measured worst where there is room, and
-keep the docstring's 1-ulp claim as a strict xfail: it fails today, and the day it holds (or the docstring
-is corrected) the XPASS says so.
+assert what _trig.py's docstring now claims (it once said 1 ulp, which these measurements disproved).
 """
 
 from __future__ import annotations
@@ -60,19 +59,43 @@ def _generic_points() -> np.ndarray:
     rng = np.random.default_rng(20261215)
     n = 100_000
     below = np.nextafter(LARGE, 0.0)
-    edges = np.array([0.0, -0.0, 5e-324, -5e-324, 1e-300, 1e-20, -1e-9, 1e-5, 0.5, -0.5, 1.0, -1.0,
-                      below, -below, below - 1.0, -(below - 1.0), 0.999 * LARGE, -0.999 * LARGE])
+    edges = np.array(
+        [
+            0.0,
+            -0.0,
+            5e-324,
+            -5e-324,
+            1e-300,
+            1e-20,
+            -1e-9,
+            1e-5,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            below,
+            -below,
+            below - 1.0,
+            -(below - 1.0),
+            0.999 * LARGE,
+            -0.999 * LARGE,
+        ]
+    )
     quarter = np.pi / 4  # where the reduction switches quadrant: k * pi/2 +- pi/4
     k = np.arange(-127_000, 127_000, 997)
     switches = (2 * k + 1) * quarter
     switches = switches[np.abs(switches) < below]
-    return np.concatenate([
-        edges,
-        rng.uniform(-2 * np.pi, 2 * np.pi, n),
-        rng.uniform(-LARGE, LARGE, n),
-        rng.choice([-1.0, 1.0], n) * np.exp(rng.uniform(math.log(1e-300), math.log(below), n)),
-        switches, np.nextafter(switches, np.inf), np.nextafter(switches, -np.inf),
-    ])
+    return np.concatenate(
+        [
+            edges,
+            rng.uniform(-2 * np.pi, 2 * np.pi, n),
+            rng.uniform(-LARGE, LARGE, n),
+            rng.choice([-1.0, 1.0], n) * np.exp(rng.uniform(math.log(1e-300), math.log(below), n)),
+            switches,
+            np.nextafter(switches, np.inf),
+            np.nextafter(switches, -np.inf),
+        ]
+    )
 
 
 def _near_zeros() -> np.ndarray:
@@ -126,7 +149,7 @@ def test_within_2_ulps_of_libm_at_generic_arguments(generic):
 
 def test_absolute_error_is_below_one_ulp_of_one(generic, near_zeros):
     """|sincos - libm| <= eps (2.2e-16) everywhere in |x| < 1e5: measured 2.2e-16 at generic arguments."""
-    for x, (s, c), (S, C) in (generic, near_zeros):
+    for _x, (s, c), (S, C) in (generic, near_zeros):
         assert np.abs(s - S).max() <= EPS and np.abs(c - C).max() <= EPS
 
 
@@ -143,7 +166,7 @@ def test_absolute_error_near_the_zeros_of_sin_and_cos(near_zeros):
 
 def test_large_arguments_are_libm(generic):
     """|x| >= 1e5 falls back to libm, bit for bit; below it sincos is sincos_small."""
-    x = np.array([LARGE, -LARGE, np.nextafter(LARGE, np.inf), 1.5e5, -3.7e7, 1e300, -1e300, 2.0 ** 60])
+    x = np.array([LARGE, -LARGE, np.nextafter(LARGE, np.inf), 1.5e5, -3.7e7, 1e300, -1e300, 2.0**60])
     s, c = _sincos_many(x)
     S, C = _libm(x)
     np.testing.assert_array_equal(s, S)
@@ -157,11 +180,3 @@ def test_large_arguments_are_libm(generic):
 def test_sin_squared_plus_cos_squared(generic):
     _, (s, c), _ = generic
     assert np.abs(s * s + c * c - 1.0).max() <= 4 * EPS
-
-
-@pytest.mark.xfail(strict=True, reason="the docstring's 1-ulp claim does not hold: 2 ulps at generic arguments "
-                   "(e.g. sin(2.3444967923484166)); relative error unbounded near k pi/2 (sin(pi): 285703 ulps)")
-def test_the_docstrings_1_ulp_claim(generic, near_zeros):
-    """_trig.py: "within 1 ulp of libm's sin and cos for |x| < 1e5"."""
-    for x, (s, c), (S, C) in (generic, near_zeros):
-        assert _ulps(s, S).max() <= 1.0 and _ulps(c, C).max() <= 1.0

@@ -21,18 +21,22 @@ FRAMES = ["root", "seed", "webots"]
 
 
 def test_importing_icubkin_and_the_exporter_does_not_import_mujoco():
-    code = ("import sys, icubkin, icubkin.io.mjcf, icubkin.sim, icubkin.sim.circle, icubkin.cli;"
-            "icubkin.io.mjcf.icub_mjcf(icubkin.icub()); assert 'mujoco' not in sys.modules, 'mujoco imported'")
+    code = (
+        "import sys, icubkin, icubkin.io.mjcf, icubkin.sim, icubkin.sim.circle, icubkin.cli;"
+        "icubkin.io.mjcf.icub_mjcf(icubkin.icub()); assert 'mujoco' not in sys.modules, 'mujoco imported'"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_icubkin_export_mjcf_does_not_import_mujoco(tmp_path):
     """`icubkin export mjcf -o FILE` (and its alias), run as a program: the file is written, MuJoCo never imported."""
     out = tmp_path / "f.xml"
-    code = ("import sys; from icubkin.cli import main;"
-            f"assert main(['export', 'mjcf', '-o', {str(out)!r}]) == 0;"
-            f"assert main(['export-mjcf', '--webots', 'printed', '-o', {str(out) + '2'!r}]) == 0;"
-            "assert 'mujoco' not in sys.modules, 'mujoco imported'")
+    code = (
+        "import sys; from icubkin.cli import main;"
+        f"assert main(['export', 'mjcf', '-o', {str(out)!r}]) == 0;"
+        f"assert main(['export-mjcf', '--webots', 'printed', '-o', {str(out) + '2'!r}]) == 0;"
+        "assert 'mujoco' not in sys.modules, 'mujoco imported'"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
     assert ET.parse(out).getroot().tag == "mujoco" and ET.parse(str(out) + "2").getroot().tag == "mujoco"
 
@@ -46,8 +50,12 @@ def test_the_exporter_imports_no_robot():
 
 
 def _all_icub_trees(frame):
-    return [icubkin.icub(frame), icubkin.icub(frame, floating_base=True), icubkin.icub(frame, version="v2.5"),
-            icubkin.icub(frame, version="v1")] + [webots_tree(v, frame) for v in VARIANTS]
+    return [
+        icubkin.icub(frame),
+        icubkin.icub(frame, floating_base=True),
+        icubkin.icub(frame, version="v2.5"),
+        icubkin.icub(frame, version="v1"),
+    ] + [webots_tree(v, frame) for v in VARIANTS]
 
 
 @pytest.mark.parametrize("frame", FRAMES)
@@ -96,8 +104,7 @@ def test_the_file_has_a_body_per_segment_and_a_servo_per_joint(floating):
     assert (root.find(".//freejoint") is not None) == floating
     for name, lo, up in zip(tree.joint_names, tree.lower, tree.upper):
         if name in joints:
-            np.testing.assert_allclose([float(x) for x in joints[name].get("range").split()], [lo, up], rtol=0,
-                                       atol=0)
+            np.testing.assert_allclose([float(x) for x in joints[name].get("range").split()], [lo, up], rtol=0, atol=0)
     assert "ESTIMATES" in xml and "inertias are computed by MuJoCo" in xml
     assert root.find("compiler").get("angle") == "radian"
 
@@ -139,8 +146,11 @@ def _worst_pose_error(mujoco, tree, xml, n=1000, seed=7):
     for i in range(n):
         d.qpos[:] = _qpos(tree, m, Q[i])
         mujoco.mj_kinematics(m, d)
-        worst = max(worst, float(np.abs(d.xpos[bid] - T[i, :, :3, 3]).max()),
-                    float(np.abs(d.xmat[bid].reshape(-1, 3, 3) - T[i, :, :3, :3]).max()))
+        worst = max(
+            worst,
+            float(np.abs(d.xpos[bid] - T[i, :, :3, 3]).max()),
+            float(np.abs(d.xmat[bid].reshape(-1, 3, 3) - T[i, :, :3, :3]).max()),
+        )
     return worst
 
 
@@ -164,15 +174,19 @@ def test_any_tree_offsets_prismatic_unlimited_and_off_origin_axes(mujoco):
     tilt = spatial.frame(spatial.rot_axis([1, 1, 0], 0.4)[:3, :3], [0.1, -0.2, 0.3])
     segs = [
         Segment("a", Joint.revolute("ja", [0.3, -0.5, 0.8], [0.05, 0.02, -0.1], lower=-2, upper=2, offset=0.7), tilt),
-        Segment("b", Joint.prismatic("jb", [0, 0.6, 0.8], lower=-0.1, upper=0.2, offset=0.05),
-                spatial.translation(0.0, 0.0, 0.25)),
+        Segment(
+            "b",
+            Joint.prismatic("jb", [0, 0.6, 0.8], lower=-0.1, upper=0.2, offset=0.05),
+            spatial.translation(0.0, 0.0, 0.25),
+        ),
         Segment("c", Joint.revolute("jc", [1, 0, 0], [0.0, 0.1, 0.0], offset=-1.1), spatial.rot_z(0.3)),
         Segment("tip", None, spatial.translation(0.1, 0.0, 0.0)),
     ]
     for floating in (False, True):
         tree = Tree("base", floating_base=floating).add_chain(segs, "base")
-        tree = tree.add_segment(Segment("side", Joint.rot_y("jd", lower=-1, upper=1), spatial.translation(0, 0.2, 0)),
-                                "a")
+        tree = tree.add_segment(
+            Segment("side", Joint.rot_y("jd", lower=-1, upper=1), spatial.translation(0, 0.2, 0)), "a"
+        )
         xml = mjcf.to_mjcf(tree)
         m = mujoco.MjModel.from_xml_string(xml)
         assert m.jnt_limited[m.joint("jc").id] == 0 and m.jnt_type[m.joint("jb").id] == mujoco.mjtJoint.mjJNT_SLIDE

@@ -44,10 +44,12 @@ def test_modified_dh_equals_standard_dh_of_the_same_robot():
 
 def test_prismatic_and_any_axis_joints():
     axis = np.array([1.0, 2.0, 2.0]) / 3.0
-    chain = Chain([
-        Segment("slide", Joint.prismatic("s", axis), spatial.translation(0, 0, 0.1)),
-        Segment("turn", Joint.revolute("r", (0, 0, 1), origin=(0.2, 0, 0)), spatial.translation(0.3, 0, 0)),
-    ])
+    chain = Chain(
+        [
+            Segment("slide", Joint.prismatic("s", axis), spatial.translation(0, 0, 0.1)),
+            Segment("turn", Joint.revolute("r", (0, 0, 1), origin=(0.2, 0, 0)), spatial.translation(0.3, 0, 0)),
+        ]
+    )
     T = chain.fk([0.5, np.pi])
     # slide moves by 0.5 along axis; turn rotates the tip (0.3, 0, 0) about the line x = 0.2 by pi -> x = 0.1
     np.testing.assert_allclose(T[:3, 3], 0.5 * axis + [0.1, 0, 0.1], atol=1e-14)

@@ -27,16 +27,18 @@ from icubkin.report.experiments.fk import fk_experiment  # noqa: E402
 from icubkin.report.progress import Progress  # noqa: E402
 from icubkin.robots.icub import poses  # noqa: E402
 
+pytestmark = pytest.mark.slow  # minutes of work in all: kept out of `pytest -m "not slow"`
+
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 
 # --- the choices ------------------------------------------------------------------------------
 def test_goal_is_reachable_within_the_limits_in_front_of_the_right_hand():
     a = C.arm()
-    q = a.q_from_dict({f"r_{k}": v for k, v in poses.REACH_ARM.items()})   # not clipped
+    q = a.q_from_dict({f"r_{k}": v for k, v in poses.REACH_ARM.items()})  # not clipped
     assert np.all((q >= a.lower) & (q <= a.upper))
     p = poses.reach_goal(C.arm())[:3, 3]
-    assert p[0] < -0.15 and p[1] > 0.05          # in front (-x) and to the right (+y) in the root frame
+    assert p[0] < -0.15 and p[1] > 0.05  # in front (-x) and to the right (+y) in the root frame
 
 
 def test_seed_circle_lies_on_the_circle_with_the_goal_orientation():
@@ -57,25 +59,28 @@ def test_fk_matches_the_seed_printed_frames():
 
 # --- 6.3 reaching -------------------------------------------------------------------------------
 def test_lambda_zero_at_the_singular_start_stays_finite_but_convulses():
-    g = reach.reach_grid(lambdas=(0.0,), elbows=(0.0,), solvers=("wdls",), tolerances=(0.1,), max_steps=40,
-                         with_default=False)
+    g = reach.reach_grid(
+        lambdas=(0.0,), elbows=(0.0,), solvers=("wdls",), tolerances=(0.1,), max_steps=40, with_default=False
+    )
     r = g.run("wdls", 0.1, 0.0, 0.0)
-    assert r.finite and np.all(np.isfinite(r.q_final))           # the seed got NaN; KDL 1.5 + our guard do not
-    assert r.sigma_min > C.KDL_EPS and r.damped_steps == 0       # so wdls never switched its damping on
-    assert r.qdot_peak > reach_claims.VIOLENT_QDOT and not r.converged   # the "convulsion"
+    assert r.finite and np.all(np.isfinite(r.q_final))  # the seed got NaN; KDL 1.5 + our guard do not
+    assert r.sigma_min > C.KDL_EPS and r.damped_steps == 0  # so wdls never switched its damping on
+    assert r.qdot_peak > reach_claims.VIOLENT_QDOT and not r.converged  # the "convulsion"
     assert reach_claims.claim_holds(g, r) is True
 
 
 def test_wdls_lambda_is_inert_where_the_seed_formula_is_not():
-    g = reach.reach_grid(lambdas=(0.1, 0.3), elbows=(0.3,), solvers=("wdls", "dls"), tolerances=(0.1,),
-                         max_steps=200, with_default=False)
+    g = reach.reach_grid(
+        lambdas=(0.1, 0.3), elbows=(0.3,), solvers=("wdls", "dls"), tolerances=(0.1,), max_steps=200, with_default=False
+    )
     assert not g.lambda_has_effect("wdls", 0.1)
     assert g.lambda_has_effect("dls", 0.1)
     assert g.run("dls", 0.1, 0.3, 0.3).pos_error > g.run("dls", 0.1, 0.1, 0.3).pos_error
     assert g.run("wdls", 0.1, 0.1, 0.3).converged
     # the strict tolerance shows what really converges: far tighter than e = 0.1
-    s = reach.reach_grid(lambdas=(0.1,), elbows=(0.3,), solvers=("dls",), tolerances=(1e-3,), max_steps=400,
-                         with_default=False).run("dls", 1e-3, 0.1, 0.3)
+    s = reach.reach_grid(
+        lambdas=(0.1,), elbows=(0.3,), solvers=("dls",), tolerances=(1e-3,), max_steps=400, with_default=False
+    ).run("dls", 1e-3, 0.1, 0.3)
     assert s.converged and s.pos_error < 0.005 < g.run("dls", 0.1, 0.1, 0.3).pos_error
 
 
@@ -85,7 +90,7 @@ def test_default_ik_reaches_the_goal_from_the_singular_start():
     for r in runs:
         assert r.success and r.within_limits and r.pos_error < 1e-4 and r.reason == "converged"
     frozen = [r for r in runs if r.torso == "frozen"]
-    assert all(np.all(r.q[:3] == 0) for r in frozen)              # the torso did not move
+    assert all(np.all(r.q[:3] == 0) for r in frozen)  # the torso did not move
 
 
 # --- 6.3.1 / 6.3.2 -------------------------------------------------------------------------------
@@ -95,14 +100,16 @@ def small_circle():
 
 
 def test_controller_circle_budgets_and_limits(small_circle):
-    specs = [dict(label="b16", figure="", solver="wdls", lam=0.1, limits=True, budget=16, tolerance=1e-3),
-             dict(label="b200", figure="", solver="wdls", lam=0.1, limits=True, budget=200, tolerance=1e-3),
-             dict(label="nolim", figure="", solver="wdls", lam=0.1, limits=False, budget=200, tolerance=1e-3)]
+    specs = [
+        dict(label="b16", figure="", solver="wdls", lam=0.1, limits=True, budget=16, tolerance=1e-3),
+        dict(label="b200", figure="", solver="wdls", lam=0.1, limits=True, budget=200, tolerance=1e-3),
+        dict(label="nolim", figure="", solver="wdls", lam=0.1, limits=False, budget=200, tolerance=1e-3),
+    ]
     cc = CC.circle_controller(small_circle, specs)
     b16, b200, nolim = (cc.by_label(k) for k in ("b16", "b200", "nolim"))
     assert b200.distances.mean() < b16.distances.mean()
     assert b200.converged.all() and b200.max_mm < 2.0
-    assert b200.outside == () and len(nolim.outside) > 0          # clamped vs. free to leave the limits
+    assert b200.outside == () and len(nolim.outside) > 0  # clamped vs. free to leave the limits
     assert set(b200.touched_lower + b200.touched_upper) <= set(C.arm().joint_names[3:])
     assert len(b200.reached) == small_circle.n and b200.steps == int(b200.steps_per_point.sum())
 
@@ -113,9 +120,9 @@ def test_default_reaches_the_circle_within_limits_where_nr_jl_clamping_does_not(
     nl = ci.by_label("NR_JL, no limits (Fig. 6.13 b)")
     df = ci.by_label("default, limits, torso frozen")
     assert jl.within_limits.all() and jl.fraction_ok < 1.0 and jl.max_mm > 10.0
-    assert nl.max_mm < 1e-3 and not nl.within_limits.all()        # Fig. 6.13 (b): on the points, out of limits
+    assert nl.max_mm < 1e-3 and not nl.within_limits.all()  # Fig. 6.13 (b): on the points, out of limits
     assert df.ok.all() and df.within_limits.all() and df.max_mm < 1e-2
-    assert np.all(df.q[:, :3] == 0.0)                              # torso frozen
+    assert np.all(df.q[:, :3] == 0.0)  # torso frozen
 
 
 def test_out_of_reach_default_says_so():
@@ -126,7 +133,7 @@ def test_out_of_reach_default_says_so():
     assert d["default, torso free"].distance >= o.bound_free > 0
     assert d["default, torso frozen"].distance >= o.bound_frozen > o.bound_free
     ctrl = [r for r in o.runs if r.path is not None]
-    assert all(np.all(np.isfinite(r.q)) and r.distance < o.start_distance for r in ctrl)   # it approaches
+    assert all(np.all(np.isfinite(r.q)) and r.distance < o.start_distance for r in ctrl)  # it approaches
 
 
 # --- future work ------------------------------------------------------------------------------------
@@ -256,7 +263,7 @@ def test_simulation_section_has_its_figures_and_table(quick_results, report_dir)
     sec = _section(md)
     assert "(figures/sim_circle.png)" in sec and "> Finding:" in sec
     table = [ln for ln in sec.splitlines() if ln.startswith("| ")]
-    assert len(table) == 1 + len(x.runs)                              # header + one row per simulated robot
+    assert len(table) == 1 + len(x.runs)  # header + one row per simulated robot
     assert all(any(ln.startswith(f"| {r.label} |") for ln in table) for r in x.runs)
     # the numbers of the table come from the run
     pr = x.run("printed")
@@ -267,7 +274,7 @@ def test_simulation_section_has_its_figures_and_table(quick_results, report_dir)
     labels = [a.get_xlabel() for a in fig.axes] + [a.get_ylabel() for a in fig.axes]
     for axis in ("x", "y", "z"):
         assert any(lab.startswith(f"{axis} [m] ({render.FRAME}") for lab in labels), (axis, labels)
-    if x.images:                                                    # rendering worked: the MuJoCo frame is there
+    if x.images:  # rendering worked: the MuJoCo frame is there
         assert "fig-sim_frame" in p.ids and (report_dir / "figures" / "sim_frame.png").stat().st_size > 10_000
         assert set(x.images) == set(S.RENDERED) and x.images["dh"].shape == (480, 640, 3)
     else:
@@ -280,21 +287,21 @@ def test_simulated_dh_model_settles_and_the_printed_webots_model_is_off(quick_re
     _needs_mujoco()
     x = quick_results.simulation
     dh, pr = x.run("dh"), x.run("printed")
-    assert dh.settle_error.max() < 1e-3 and dh.vs_dh.max() < 1e-3     # gravity compensated: on the kinematic hand
+    assert dh.settle_error.max() < 1e-3 and dh.vs_dh.max() < 1e-3  # gravity compensated: on the kinematic hand
     assert np.linalg.norm(dh.centre - x.circle.center) < 1e-3 and abs(dh.radius - x.circle.radius) < 1e-3
-    assert pr.settle_error.max() < 1e-3                               # its servos settle just as well ...
-    assert x.from_dh("printed").min() > 0.01                          # ... on another arm: every point > 10 mm off
+    assert pr.settle_error.max() < 1e-3  # its servos settle just as well ...
+    assert x.from_dh("printed").min() > 0.01  # ... on another arm: every point > 10 mm off
     assert np.linalg.norm(x.centre_from_dh("printed")) > 0.01 and x.tilt("printed") > 1.0
-    assert x.from_dh("corrected_axes").max() < 2e-3                   # the DH axes fix it (hand-read coordinates)
+    assert x.from_dh("corrected_axes").max() < 2e-3  # the DH axes fix it (hand-read coordinates)
     assert x.axis_angles["r_shoulder_pitch"][0] > 10 and x.axis_angles["r_elbow"][0] < 0.5
-    assert x.run("dh_nocomp").settle_error.max() > 5e-3               # no compensation: the hand sags
+    assert x.run("dh_nocomp").settle_error.max() > 5e-3  # no compensation: the hand sags
 
 
 def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
     def missing():
         raise sim.SimUnavailable("MuJoCo is not installed (No module named 'mujoco'); pip install 'icubkin[sim]'")
 
-    monkeypatch.setattr(sim, "import_mujoco", missing)   # what the report calls
+    monkeypatch.setattr(sim, "import_mujoco", missing)  # what the report calls
     x = S.sim_circle(poses.seed_circle(C.arm(), n=4), np.zeros((4, C.arm().nq)))
     assert not x.available and "not installed" in x.reason
     res = quick_results.replace(simulation=x)
@@ -313,8 +320,8 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
     _needs_mujoco()
     from icubkin.sim import _backend
 
-    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")   # what Simulation.render reads
-    monkeypatch.setattr(sim, "gl_backend", lambda: "disable")        # what the report reads
+    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")  # what Simulation.render reads
+    monkeypatch.setattr(sim, "gl_backend", lambda: "disable")  # what the report reads
     c = poses.seed_circle(C.arm(), n=4)
     q = CI.circle_ik(c).by_label(S.SIM_TRAJECTORY).q
     x = S.sim_circle(c, q, models=("dh", "printed"), move_time=0.1, hold_time=0.3)
@@ -326,7 +333,7 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
     sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
     assert "(figures/sim_circle.png)" in sec and "sim_frame" not in sec
     assert "No OpenGL backend rendered offscreen here" in sec and "libosmesa6" in sec
-    assert sum(ln.startswith("| ") for ln in sec.splitlines()) == 3   # header + the two robots
+    assert sum(ln.startswith("| ") for ln in sec.splitlines()) == 3  # header + the two robots
     assert "> Finding:" in sec
 
 
@@ -351,7 +358,7 @@ def test_cli_reproduce_prints_the_page(monkeypatch, quick_results, tmp_path, cap
     assert code == 0 and seen["quick"] is True
     page = out.out.strip().splitlines()[-1]
     assert page.endswith("index.html") and (tmp_path / "rep" / "index.html").exists()
-    assert "figures and the page" in out.err                      # progress on stderr
+    assert "figures and the page" in out.err  # progress on stderr
 
 
 def test_cli_reproduce_bad_out_exits_2(tmp_path, capsys):

@@ -20,6 +20,8 @@ pytest.importorskip("matplotlib")
 from icubkin.report import render  # noqa: E402
 from icubkin.report.reproduce import reproduce  # noqa: E402
 
+pytestmark = pytest.mark.slow  # minutes of work in all: kept out of `pytest -m "not slow"`
+
 WINDOW = (1280, 8000)
 
 
@@ -35,16 +37,33 @@ def _chromium() -> str:
 
 
 def _run(chromium, profile, *args, timeout=180):
-    cmd = [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-           "--disable-background-networking", "--disable-component-update", "--disable-sync",
-           "--disable-dev-shm-usage", "--hide-scrollbars", f"--user-data-dir={profile}", *args]
+    cmd = [
+        chromium,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--disable-dev-shm-usage",
+        "--hide-scrollbars",
+        f"--user-data-dir={profile}",
+        *args,
+    ]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
 
 
 def _screenshot(chromium, tmp, page, name):
     shot = tmp / f"{name}.png"
-    r = _run(chromium, tmp / f"profile-{name}", f"--screenshot={shot}", f"--window-size={WINDOW[0]},{WINDOW[1]}",
-             page.as_uri())
+    r = _run(
+        chromium,
+        tmp / f"profile-{name}",
+        f"--screenshot={shot}",
+        f"--window-size={WINDOW[0]},{WINDOW[1]}",
+        page.as_uri(),
+    )
     assert shot.exists(), f"chromium wrote no screenshot (rc {r.returncode}): {r.stderr[-800:]}"
     return shot
 
@@ -65,11 +84,12 @@ def browser_run(tmp_path_factory):
     page = reproduce(tmp / "report", quick=True, progress=False)
     shot = _screenshot(chromium, tmp, page, "page")
     control = tmp / "control.html"
-    control.write_text(re.sub(r'src="data:image/png;base64,[^"]*"', 'src=""', page.read_text(encoding="utf-8")),
-                       encoding="utf-8")
+    control.write_text(
+        re.sub(r'src="data:image/png;base64,[^"]*"', 'src=""', page.read_text(encoding="utf-8")), encoding="utf-8"
+    )
     shot0 = _screenshot(chromium, tmp, control, "control")
     dom = _run(chromium, tmp / "profile-dom", "--dump-dom", page.as_uri())
-    keep = os.environ.get("ICUBKIN_SCREENSHOT")     # keep a copy to look at, e.g. ICUBKIN_SCREENSHOT=/tmp/shot.png
+    keep = os.environ.get("ICUBKIN_SCREENSHOT")  # keep a copy to look at, e.g. ICUBKIN_SCREENSHOT=/tmp/shot.png
     if keep:
         shutil.copy(shot, keep)
     return {"page": page, "shot": shot, "control": shot0, "dom": dom}

@@ -91,8 +91,9 @@ def test_webots_model_variants():
     # node frames themselves are world-aligned at q = 0, unlike DH frames)
     tips = [dh.segment_names.index(t) for t in ("r_hand", "l_hand", "r_foot", "l_foot", "head", "r_eye", "l_eye")]
     for frame in ("webots", "root", "seed"):
-        np.testing.assert_allclose(wb.webots_tree("dh", frame).fk_all(Q)[:, tips],
-                                   icubkin.icub(frame=frame).fk_all(Q)[:, tips], atol=1e-12)
+        np.testing.assert_allclose(
+            wb.webots_tree("dh", frame).fk_all(Q)[:, tips], icubkin.icub(frame=frame).fk_all(Q)[:, tips], atol=1e-12
+        )
     # as printed: the chained translations of Appendix B, nodes world-aligned at q = 0
     printed = {s.name: s for s in wb.servos("printed")}
     assert printed["neck_pitch"].translation == (0.0, 0.193, -0.231)
@@ -117,6 +118,7 @@ def test_webots_doc_is_current():
 # --- the simulation --------------------------------------------------------------------------------------
 # MuJoCo must be imported by icubkin (after the GL backend is chosen), never by pytest.importorskip
 needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="MuJoCo is not installed")
+
 
 @pytest.fixture(scope="module")
 def simulation():
@@ -196,8 +198,9 @@ def test_circle_from_the_velocity_controller_logs():
     poses = sim.default_circle(frame, n=3)
     arm = icubkin.icub(frame=frame).chain("r_hand")
     q0 = arm.q_from_dict({"r_shoulder_pitch": -0.5, "r_shoulder_roll": 0.4, "r_elbow": 1.2})
-    logs = follow(arm, poses, q0, ControllerParams(joint_weights=(0, 0, 0) + (1,) * 7, tolerance=1e-4),
-                  steps_per_point=100)
+    logs = follow(
+        arm, poses, q0, ControllerParams(joint_weights=(0, 0, 0) + (1,) * 7, tolerance=1e-4), steps_per_point=100
+    )
     run = sim.simulate_circle(poses, logs, frame=frame, move_time=0.3, hold_time=0.4)
     np.testing.assert_allclose(run.q, [log.q[-1] for log in logs])
     assert run.max_settle_error < 1e-3
@@ -206,8 +209,9 @@ def test_circle_from_the_velocity_controller_logs():
 @needs_mujoco
 def test_the_printed_webots_model_draws_the_circle_elsewhere():
     poses = sim.default_circle("webots", n=4)
-    run = sim.simulate_circle(poses, frame="webots", tree=wb.webots_tree("printed"), model="printed",
-                              move_time=0.3, hold_time=0.4)
+    run = sim.simulate_circle(
+        poses, frame="webots", tree=wb.webots_tree("printed"), model="printed", move_time=0.3, hold_time=0.4
+    )
     assert run.max_settle_error > 0.02 and run.model == "printed"
 
 
@@ -216,8 +220,10 @@ def test_cli_sim_circle_without_rendering(tmp_path, capsys):
     from icubkin import cli
 
     out = tmp_path / "c"
-    assert cli.main(["sim", "circle", "--out", str(out), "--points", "4", "--hold", "0.3", "--move", "0.2",
-                         "--no-render"]) == 0
+    assert (
+        cli.main(["sim", "circle", "--out", str(out), "--points", "4", "--hold", "0.3", "--move", "0.2", "--no-render"])
+        == 0
+    )
     summary = json.loads((out / "summary.json").read_text())
     assert summary["settle_error_max_m"] < 1e-3 and (out / "circle_plot.png").stat().st_size > 10_000
     log = np.load(out / "circle_log.npz")
@@ -253,7 +259,7 @@ def test_png_shows_the_robot(rendering, tmp_path, simulation):
     # the robot is white and in the middle of the picture: hide its geoms and the middle changes
     middle = img[40:200, 110:210].astype(int)
     hidden = sim.Simulation(xml=simulation.xml.replace('material="body"', 'material="body" rgba="0 0 0 0"', 1))
-    hidden.model.geom_rgba[hidden.model.geom("floor").id + 1:, 3] = 0.0
+    hidden.model.geom_rgba[hidden.model.geom("floor").id + 1 :, 3] = 0.0
     empty = hidden.render("front", 320, 240)[40:200, 110:210].astype(int)
     assert np.abs(middle - empty).mean() > 20
     assert (img[40:200, 110:210].min(axis=2) > 200).mean() > 0.05  # white covers
@@ -265,8 +271,9 @@ def test_gif_of_a_run_plays(rendering, tmp_path, simulation):
     simulation.gravity_compensation = True
     run = sim.simulate_circle(sim.default_circle(n=3), sim=simulation, move_time=0.3, hold_time=0.3)
     path = tmp_path / "run.gif"
-    frames = sim.render_log(simulation, run.log, path, camera="close", width=160, height=120, fps=10, speed=1.0,
-                            trace="r_hand")
+    frames = sim.render_log(
+        simulation, run.log, path, camera="close", width=160, height=120, fps=10, speed=1.0, trace="r_hand"
+    )
     assert len(frames) == 16  # 1.5 s (hold, then two ramps and holds) at 10 frames per simulated second
     with Image.open(path) as gif:
         assert gif.info.get("loop") == 0

@@ -41,7 +41,9 @@ def test_modified_dh_is_rx_tx_rz_tz(a, alpha, d, theta):
 def test_dh_matches_the_seed_equation_3_2():
     a, alpha, d, th = 0.032, np.pi / 2, 0.1, 0.3
     ct, st_, ca, sa = np.cos(th), np.sin(th), np.cos(alpha), np.sin(alpha)
-    eq32 = np.array([[ct, -st_ * ca, st_ * sa, a * ct], [st_, ct * ca, -ct * sa, a * st_], [0, sa, ca, d], [0, 0, 0, 1]])
+    eq32 = np.array(
+        [[ct, -st_ * ca, st_ * sa, a * ct], [st_, ct * ca, -ct * sa, a * st_], [0, sa, ca, d], [0, 0, 0, 1]]
+    )
     np.testing.assert_allclose(spatial.dh(a, alpha, d, th), eq32, atol=1e-15)
 
 
@@ -49,8 +51,12 @@ def test_dh_matches_the_seed_equation_3_2():
 def test_inverse_and_compose(shape):
     T = random_frames(shape, 1)
     S = random_frames(shape, 2)
-    np.testing.assert_allclose(spatial.compose(T, spatial.inverse(T)), np.broadcast_to(np.eye(4), shape + (4, 4)), atol=1e-12)
-    np.testing.assert_allclose(spatial.inverse(spatial.compose(T, S)), spatial.compose(spatial.inverse(S), spatial.inverse(T)), atol=1e-12)
+    np.testing.assert_allclose(
+        spatial.compose(T, spatial.inverse(T)), np.broadcast_to(np.eye(4), shape + (4, 4)), atol=1e-12
+    )
+    np.testing.assert_allclose(
+        spatial.inverse(spatial.compose(T, S)), spatial.compose(spatial.inverse(S), spatial.inverse(T)), atol=1e-12
+    )
     assert spatial.compose(T, S).shape == shape + (4, 4)
     assert is_rigid(spatial.compose(T, S))
 

@@ -62,8 +62,12 @@ ERD_FILES = _erd_files()
 #: example-robot-data's ur3.urdf is an empty <robot> (a xacro stub): no links.
 EMPTY = {"ur3.urdf"}
 ERD_WITH_LINKS = [p for p in ERD_FILES if p.name not in EMPTY]
-MIMIC_FILES = ("panda_description/urdf/panda.urdf", "pr2_description/urdf/pr2.urdf",
-               "baxter_description/urdf/baxter.urdf", "tiago_pro_description/robots/tiago_pro.urdf")
+MIMIC_FILES = (
+    "panda_description/urdf/panda.urdf",
+    "pr2_description/urdf/pr2.urdf",
+    "baxter_description/urdf/baxter.urdf",
+    "tiago_pro_description/robots/tiago_pro.urdf",
+)
 
 
 def _id(p: Path) -> str:
@@ -83,10 +87,10 @@ def _pin_q(pin, model, joint_names, q):
         if "Mimic" in sn or model.nqs[i] == 0:
             continue
         if sn == "JointModelFreeFlyer":
-            out[k:k + 3] = [qd["base_x"], qd["base_y"], qd["base_z"]]
-            out[k + 3:k + 7] = spatial.to_quat(spatial.from_rpy(qd["base_roll"], qd["base_pitch"], qd["base_yaw"]))
+            out[k : k + 3] = [qd["base_x"], qd["base_y"], qd["base_z"]]
+            out[k + 3 : k + 7] = spatial.to_quat(spatial.from_rpy(qd["base_roll"], qd["base_pitch"], qd["base_yaw"]))
         elif model.nqs[i] == 2 and model.nvs[i] == 1:  # unbounded revolute: (cos, sin)
-            out[k:k + 2] = [math.cos(qd[name]), math.sin(qd[name])]
+            out[k : k + 2] = [math.cos(qd[name]), math.sin(qd[name])]
         else:
             out[k] = qd[name]
     return out
@@ -207,7 +211,9 @@ def test_mimic_coupling_matches_pinocchio_mimic_models(rel):
     assert_every_link_compared(path, compared)
     model = pin.buildModelFromUrdf(str(path), True)
     data = model.createData()
-    vcol = {model.names[i]: model.idx_vs[i] for i in range(1, model.njoints) if "Mimic" not in model.joints[i].shortname()}
+    vcol = {
+        model.names[i]: model.idx_vs[i] for i in range(1, model.njoints) if "Mimic" not in model.joints[i].shortname()
+    }
     worst = 0.0
     for q in ct.sample_q(4, seed=1):
         pin.computeJointJacobians(model, data, _pin_q(pin, model, ct.joint_names, q))
@@ -232,9 +238,17 @@ def _joint(name, jtype, parent, child, extra=""):
 
 def test_rpy_is_fixed_axis_roll_pitch_yaw_and_axes_are_normalised():
     r, p, y = 0.3, -0.7, 1.9
-    text = _robot(_joint("j", "revolute", "a", "b",
-                         f"<origin xyz='0.1 -0.2 0.3' rpy='{r} {p} {y}'/><axis xyz='0 0 2'/>"
-                         "<limit lower='-1' upper='1' effort='1' velocity='1'/>"), links=("a", "b"))
+    text = _robot(
+        _joint(
+            "j",
+            "revolute",
+            "a",
+            "b",
+            f"<origin xyz='0.1 -0.2 0.3' rpy='{r} {p} {y}'/><axis xyz='0 0 2'/>"
+            "<limit lower='-1' upper='1' effort='1' velocity='1'/>",
+        ),
+        links=("a", "b"),
+    )
     tree = load_urdf(text)
     R = spatial.rot_z(y) @ spatial.rot_y(p) @ spatial.rot_x(r)
     T0 = spatial.translation(0.1, -0.2, 0.3) @ R
@@ -245,8 +259,12 @@ def test_rpy_is_fixed_axis_roll_pitch_yaw_and_axes_are_normalised():
 
 
 def test_default_axis_is_x_continuous_is_unlimited_prismatic_slides():
-    text = _robot(_joint("c", "continuous", "a", "b") + _joint("p", "prismatic", "b", "c",
-                  "<axis xyz='0 1 0'/><limit lower='0' upper='0.2' effort='1' velocity='1'/>"))
+    text = _robot(
+        _joint("c", "continuous", "a", "b")
+        + _joint(
+            "p", "prismatic", "b", "c", "<axis xyz='0 1 0'/><limit lower='0' upper='0.2' effort='1' velocity='1'/>"
+        )
+    )
     tree = load_urdf(text)
     assert tree.lower[0] == -math.inf and tree.upper[0] == math.inf
     q = np.array([0.5, 0.1])
@@ -255,10 +273,18 @@ def test_default_axis_is_x_continuous_is_unlimited_prismatic_slides():
 
 
 def test_floating_root_joint_becomes_the_floating_base_and_matches_pinocchio(tmp_path):
-    text = ("<robot name='f'><link name='world'/><link name='body'/><link name='arm'/>"
-            + _joint("free", "floating", "world", "body")
-            + _joint("j", "revolute", "body", "arm", "<origin xyz='0 0 0.5'/><axis xyz='0 1 0'/>"
-                     "<limit lower='-2' upper='2' effort='1' velocity='1'/>") + "</robot>")
+    text = (
+        "<robot name='f'><link name='world'/><link name='body'/><link name='arm'/>"
+        + _joint("free", "floating", "world", "body")
+        + _joint(
+            "j",
+            "revolute",
+            "body",
+            "arm",
+            "<origin xyz='0 0 0.5'/><axis xyz='0 1 0'/><limit lower='-2' upper='2' effort='1' velocity='1'/>",
+        )
+        + "</robot>"
+    )
     m = read_urdf(text)
     assert m.tree.floating_base and m.tree.root == "body" and m.world == "world"
     assert m.tree.joint_names[:6] == icubkin.Tree("x", floating_base=True).joint_names
@@ -281,9 +307,11 @@ def test_floating_joint_ok_only_as_the_roots_single_joint():
 
 
 def test_geometry_is_read_only_when_asked():
-    text = ("<robot name='g'><link name='a'><visual><origin xyz='0 0 0.1'/><geometry><mesh filename='package://x/y.dae' "
-            "scale='1 2 3'/></geometry></visual><collision><geometry><cylinder radius='0.1' length='0.4'/></geometry>"
-            "</collision></link></robot>")
+    text = (
+        "<robot name='g'><link name='a'><visual><origin xyz='0 0 0.1'/><geometry><mesh filename='package://x/y.dae' "
+        "scale='1 2 3'/></geometry></visual><collision><geometry><cylinder radius='0.1' length='0.4'/></geometry>"
+        "</collision></link></robot>"
+    )
     assert read_urdf(text).geometry is None
     geo = read_urdf(text, geometry=True).geometry["a"]
     assert [(g.role, g.kind) for g in geo] == [("visual", "mesh"), ("collision", "cylinder")]
@@ -296,10 +324,12 @@ def test_geometry_is_read_only_when_asked():
 # ----------------------------------------------------------------------------------------------
 def test_mimic_chains_resolve_and_cycles_are_refused():
     lim = "<limit lower='-1' upper='1' effort='1' velocity='1'/>"
-    text = _robot(_joint("j1", "revolute", "a", "b", lim)
-                  + _joint("j2", "revolute", "b", "c", lim + "<mimic joint='j3' multiplier='2' offset='0.1'/>")
-                  + _joint("j3", "revolute", "c", "d", lim + "<mimic joint='j1' multiplier='-0.5' offset='0.2'/>"),
-                  links=("a", "b", "c", "d"))
+    text = _robot(
+        _joint("j1", "revolute", "a", "b", lim)
+        + _joint("j2", "revolute", "b", "c", lim + "<mimic joint='j3' multiplier='2' offset='0.1'/>")
+        + _joint("j3", "revolute", "c", "d", lim + "<mimic joint='j1' multiplier='-0.5' offset='0.2'/>"),
+        links=("a", "b", "c", "d"),
+    )
     m = read_urdf(text)
     c = m.coupling
     assert c.actuated == ("j1",)
@@ -344,8 +374,9 @@ def _random_tree(seed=0) -> Tree:
         F = spatial.from_axis_angle(rng.normal(size=3), rng.normal(size=3) * 0.2)
         kind = k % 4
         if kind == 0:
-            j = Joint.revolute(f"r{k}", rng.normal(size=3), rng.normal(size=3) * 0.1, lower=-1.0, upper=1.5,
-                               offset=rng.normal())
+            j = Joint.revolute(
+                f"r{k}", rng.normal(size=3), rng.normal(size=3) * 0.1, lower=-1.0, upper=1.5, offset=rng.normal()
+            )
         elif kind == 1:
             j = Joint.prismatic(f"p{k}", rng.normal(size=3), lower=-0.1, upper=0.2, offset=0.05)
         elif kind == 2:
@@ -367,12 +398,16 @@ def _assert_same(a: Tree, b: Tree, n=100, tol=1e-12):
         assert np.abs(b.fk_all(q) - a.fk_all(q)).max() <= tol
 
 
-@pytest.mark.parametrize("make", [
-    lambda: icubkin.icub(),
-    lambda: icubkin.icub(frame="webots", floating_base=True),
-    lambda: _random_tree(0),
-    lambda: _random_tree(1),
-], ids=["seed-icub", "seed-icub-webots-floating", "random-0", "random-1"])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: icubkin.icub(),
+        lambda: icubkin.icub(frame="webots", floating_base=True),
+        lambda: _random_tree(0),
+        lambda: _random_tree(1),
+    ],
+    ids=["seed-icub", "seed-icub-webots-floating", "random-0", "random-1"],
+)
 def test_export_then_import_is_the_identity(make, tmp_path):
     tree = make()
     path = tmp_path / "m.urdf"
@@ -413,8 +448,10 @@ def test_export_writes_limits_geometry_and_flags_inertials_as_estimates():
 
 def test_coupled_tree_export_writes_mimic_rows_and_notes_the_rest():
     lim = "<limit lower='-1' upper='1' effort='1' velocity='1'/>"
-    text = _robot(_joint("j1", "revolute", "a", "b", lim)
-                  + _joint("j2", "revolute", "b", "c", lim + "<mimic joint='j1' multiplier='2' offset='0.1'/>"))
+    text = _robot(
+        _joint("j1", "revolute", "a", "b", lim)
+        + _joint("j2", "revolute", "b", "c", lim + "<mimic joint='j1' multiplier='2' offset='0.1'/>")
+    )
     m = read_urdf(text)
     again = read_urdf(urdf_string(m.coupled))
     assert again.mimic == {"j2": ("j1", 2.0, 0.1)}
@@ -433,11 +470,15 @@ def test_unlimited_prismatic_joints_cannot_be_written():
 # ----------------------------------------------------------------------------------------------
 # hostile and broken input: a clear icubkin error, quickly
 # ----------------------------------------------------------------------------------------------
-BOMB = ("<?xml version='1.0'?><!DOCTYPE lolz [<!ENTITY lol 'lol'>"
-        + "".join(f"<!ENTITY lol{i} '{'&lol%s;' % ('' if i == 1 else i - 1) * 10}'>" for i in range(1, 10))
-        + "]><robot name='&lol9;'><link name='a'/></robot>")
-XXE = ("<?xml version='1.0'?><!DOCTYPE r [<!ENTITY x SYSTEM 'file:///etc/passwd'>]>"
-       "<robot name='&x;'><link name='a'/></robot>")
+BOMB = (
+    "<?xml version='1.0'?><!DOCTYPE lolz [<!ENTITY lol 'lol'>"
+    + "".join(f"<!ENTITY lol{i} '{'&lol%s;' % ('' if i == 1 else i - 1) * 10}'>" for i in range(1, 10))
+    + "]><robot name='&lol9;'><link name='a'/></robot>"
+)
+XXE = (
+    "<?xml version='1.0'?><!DOCTYPE r [<!ENTITY x SYSTEM 'file:///etc/passwd'>]>"
+    "<robot name='&x;'><link name='a'/></robot>"
+)
 
 
 def _quick(fn, *args, limit=1.0, **kw):
@@ -448,30 +489,35 @@ def _quick(fn, *args, limit=1.0, **kw):
         assert time.perf_counter() - t0 < limit, "took too long"
 
 
-@pytest.mark.parametrize("text, match", [
-    (BOMB, "entit"),
-    (XXE, "entit"),
-    ("<robot name='x'><link name='a'/>", "well-formed"),
-    ("<notarobot/>", "not <robot>"),
-    (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "a"), links=("a", "b")), "cycle"),
-    (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "c") + _joint("m", "fixed", "c", "b")),
-     "two parent"),
-    (_robot(_joint("j", "fixed", "b", "c") + _joint("k", "fixed", "c", "b")), "cycle"),
-    (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "zz", "c")), "parent link 'zz'"),
-    (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "missing")), "child link 'missing'"),
-    (_robot(_joint("j", "fixed", "a", "b")), "2 root links"),
-    (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 nan 0'/>"), links=("a", "b")), "NaN"),
-    (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0 0' rpy='0 inf 0'/>"), links=("a", "b")), "NaN"),
-    (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0'/>"), links=("a", "b")), "expected 3"),
-    (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0 1_0'/>"), links=("a", "b")), "not a number"),
-    (_robot(_joint("j", "revolute", "a", "b", "<axis xyz='0 0 0'/>"), links=("a", "b")), "zero axis"),
-    (_robot(_joint("j", "revolute", "a", "b", "<limit lower='1' upper='-1'/>"), links=("a", "b")), "above"),
-    (_robot(_joint("j", "planar", "a", "b"), links=("a", "b")), "planar"),
-    (_robot(_joint("j", "weird", "a", "b"), links=("a", "b")), "type 'weird'"),
-    ("<robot name='x'><link name='a'/><link name='a'/></robot>", "two links"),
-    (_robot(_joint("j", "fixed", "a", "b") + _joint("j", "fixed", "b", "c")), "two joints"),
-    ("<robot xmlns:xacro='http://www.ros.org/wiki/xacro'><xacro:macro name='m'/><link name='a'/></robot>", "xacro"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        (BOMB, "entit"),
+        (XXE, "entit"),
+        ("<robot name='x'><link name='a'/>", "well-formed"),
+        ("<notarobot/>", "not <robot>"),
+        (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "a"), links=("a", "b")), "cycle"),
+        (
+            _robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "c") + _joint("m", "fixed", "c", "b")),
+            "two parent",
+        ),
+        (_robot(_joint("j", "fixed", "b", "c") + _joint("k", "fixed", "c", "b")), "cycle"),
+        (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "zz", "c")), "parent link 'zz'"),
+        (_robot(_joint("j", "fixed", "a", "b") + _joint("k", "fixed", "b", "missing")), "child link 'missing'"),
+        (_robot(_joint("j", "fixed", "a", "b")), "2 root links"),
+        (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 nan 0'/>"), links=("a", "b")), "NaN"),
+        (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0 0' rpy='0 inf 0'/>"), links=("a", "b")), "NaN"),
+        (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0'/>"), links=("a", "b")), "expected 3"),
+        (_robot(_joint("j", "fixed", "a", "b", "<origin xyz='0 0 1_0'/>"), links=("a", "b")), "not a number"),
+        (_robot(_joint("j", "revolute", "a", "b", "<axis xyz='0 0 0'/>"), links=("a", "b")), "zero axis"),
+        (_robot(_joint("j", "revolute", "a", "b", "<limit lower='1' upper='-1'/>"), links=("a", "b")), "above"),
+        (_robot(_joint("j", "planar", "a", "b"), links=("a", "b")), "planar"),
+        (_robot(_joint("j", "weird", "a", "b"), links=("a", "b")), "type 'weird'"),
+        ("<robot name='x'><link name='a'/><link name='a'/></robot>", "two links"),
+        (_robot(_joint("j", "fixed", "a", "b") + _joint("j", "fixed", "b", "c")), "two joints"),
+        ("<robot xmlns:xacro='http://www.ros.org/wiki/xacro'><xacro:macro name='m'/><link name='a'/></robot>", "xacro"),
+    ],
+)
 def test_broken_and_hostile_input_gives_a_clear_error_quickly(text, match):
     with pytest.raises(UrdfError, match=match):
         _quick(load_urdf, text)

@@ -59,11 +59,29 @@ def _screenshot(chromium: str, url: str, png: Path) -> np.ndarray:
     from PIL import Image
 
     with tempfile.TemporaryDirectory() as profile:
-        subprocess.run([chromium, "--headless", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-                        "--disable-gpu-sandbox", "--disable-quic", "--no-first-run", "--disable-background-networking",
-                        "--disable-component-update", "--disable-sync", f"--user-data-dir={profile}",
-                        "--virtual-time-budget=15000", "--window-size=1280,800", f"--screenshot={png}", url],
-                       capture_output=True, timeout=120, check=False)
+        subprocess.run(
+            [
+                chromium,
+                "--headless",
+                "--no-sandbox",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--disable-gpu-sandbox",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={profile}",
+                "--virtual-time-budget=15000",
+                "--window-size=1280,800",
+                f"--screenshot={png}",
+                url,
+            ],
+            capture_output=True,
+            timeout=120,
+            check=False,
+        )
     assert png.exists(), f"chromium wrote no screenshot of {url}"
     return np.asarray(Image.open(png).convert("RGB"), dtype=np.int16)
 
@@ -73,6 +91,7 @@ def _colourful(img: np.ndarray) -> np.ndarray:
     return (img.max(axis=2) - img.min(axis=2)) > 60
 
 
+@pytest.mark.slow
 def test_the_page_shows_the_robot(viewer, tmp_path):
     chromium = _chromium()
     shown = _screenshot(chromium, viewer.url, tmp_path / "robot.png")
@@ -232,7 +251,7 @@ def _listening(port: int) -> set[str]:
             if len(addr) == 8:
                 found.add(socket.inet_ntop(socket.AF_INET, bytes.fromhex(addr)[::-1]))
             else:
-                raw = b"".join(bytes.fromhex(addr[i:i + 8])[::-1] for i in range(0, 32, 8))
+                raw = b"".join(bytes.fromhex(addr[i : i + 8])[::-1] for i in range(0, 32, 8))
                 found.add(socket.inet_ntop(socket.AF_INET6, raw))
     return found
 

@@ -66,15 +66,25 @@ def assert_not_blank(path, fraction=0.005, height=0.0):
 def small_tree():
     """A torso with two 2-link arms (one prismatic tool) and a fixed camera: not an iCub."""
     tree = Tree("base")
-    tree = tree.add_segment(Segment("body", Joint.rot_z("spin", lower=-3, upper=3), spatial.translation(0, 0, 0.4)),
-                            "base")
+    tree = tree.add_segment(
+        Segment("body", Joint.rot_z("spin", lower=-3, upper=3), spatial.translation(0, 0, 0.4)), "base"
+    )
     for side, y in (("left", 0.2), ("right", -0.2)):
-        tree = tree.add_chain([
-            Segment(f"{side}_upper", Joint.revolute(f"{side}_shoulder", (0, 1, 0), origin=(0, y, 0)),
-                    spatial.translation(0, y, -0.25)),
-            Segment(f"{side}_tool", Joint.prismatic(f"{side}_slide", (0, 0, -1), lower=0, upper=0.1),
-                    spatial.translation(0, 0, -0.1)),
-        ], "body")
+        tree = tree.add_chain(
+            [
+                Segment(
+                    f"{side}_upper",
+                    Joint.revolute(f"{side}_shoulder", (0, 1, 0), origin=(0, y, 0)),
+                    spatial.translation(0, y, -0.25),
+                ),
+                Segment(
+                    f"{side}_tool",
+                    Joint.prismatic(f"{side}_slide", (0, 0, -1), lower=0, upper=0.1),
+                    spatial.translation(0, 0, -0.1),
+                ),
+            ],
+            "body",
+        )
     return tree.add_segment(Segment("camera", None, spatial.translation(-0.05, 0, 0.1)), "body")
 
 
@@ -113,8 +123,19 @@ def test_geometry_and_projection_never_import_matplotlib():
 def test_the_package_keeps_its_public_names():
     import icubkin.viz as viz
 
-    for name in ("DEFAULT_HIGHLIGHT", "VIEWS", "JointMark", "SkeletonGeometry", "UnknownViewError", "draw_skeleton",
-                 "draw_views", "project", "save_figure", "screen_coordinates", "skeleton_geometry"):
+    for name in (
+        "DEFAULT_HIGHLIGHT",
+        "VIEWS",
+        "JointMark",
+        "SkeletonGeometry",
+        "UnknownViewError",
+        "draw_skeleton",
+        "draw_views",
+        "project",
+        "save_figure",
+        "screen_coordinates",
+        "skeleton_geometry",
+    ):
         assert name in viz.__all__ and getattr(viz, name) is not None, name
     assert set(viz.__all__) <= set(dir(viz))
 
@@ -256,8 +277,9 @@ def test_plotted_data_are_the_projections(robot, poses, mpl, view):
     geo = skeleton_geometry(robot, q)
     for name, pts in geo.links:
         np.testing.assert_allclose(np.column_stack(line(ax, f"link:{name}").get_data()), project(pts, view))
-    np.testing.assert_allclose(np.column_stack(line(ax, "effector:r_hand").get_data())[0],
-                               project(robot.fk(q, "r_hand")[:3, 3], view))
+    np.testing.assert_allclose(
+        np.column_stack(line(ax, "effector:r_hand").get_data())[0], project(robot.fk(q, "r_hand")[:3, 3], view)
+    )
     assert ax.get_aspect() == 1.0
     assert "(iCub root frame)" in ax.get_xlabel() and "[m]" in ax.get_ylabel()
 
@@ -280,15 +302,24 @@ def test_rendered_side_and_top_views_face_the_right_way(robot, poses, mpl):
     hand, root = (display_xy(side, line(side, g).get_xydata()[0]) for g in ("effector:r_hand", "root"))
     assert hand[0] > root[0]  # the reaching hand (in front, -x) on the viewer's right
     top = draw_skeleton(robot, q, view="top")
-    hand, root, rf, lf = (display_xy(top, line(top, g).get_xydata()[0])
-                          for g in ("effector:r_hand", "root", "effector:r_foot", "effector:l_foot"))
+    hand, root, rf, lf = (
+        display_xy(top, line(top, g).get_xydata()[0])
+        for g in ("effector:r_hand", "root", "effector:r_foot", "effector:l_foot")
+    )
     assert hand[1] < root[1]  # the face at the bottom (a plan view drawn above the front view)
     assert rf[0] < lf[0]  # same left-right as the front view
 
 
 def test_draw_views_overlays_two_poses_with_a_legend(robot, poses, mpl, tmp_path):
-    fig = draw_views(robot, poses["reach"], q_second=poses["q0"], labels=("reaching", "q = 0"),
-                     views=("front", "side", "top", "3d"), title="iCub", targets=[robot.fk(poses["reach"], "r_hand")])
+    fig = draw_views(
+        robot,
+        poses["reach"],
+        q_second=poses["q0"],
+        labels=("reaching", "q = 0"),
+        views=("front", "side", "top", "3d"),
+        title="iCub",
+        targets=[robot.fk(poses["reach"], "r_hand")],
+    )
     assert len(fig.axes) == 4
     assert fig.axes[3].name == "3d"
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
@@ -306,8 +337,14 @@ def test_draw_views_overlays_two_poses_with_a_legend(robot, poses, mpl, tmp_path
 def test_frames_and_pose_targets(robot, poses, mpl):
     q = poses["q0"]
     T = robot.fk(q, "r_hand")
-    ax = draw_skeleton(robot, q, view="side", show_frames=True, show_axes=False,
-                       targets=np.stack([T, spatial.translation(-0.2, 0.1, 0.1)]))
+    ax = draw_skeleton(
+        robot,
+        q,
+        view="side",
+        show_frames=True,
+        show_axes=False,
+        targets=np.stack([T, spatial.translation(-0.2, 0.1, 0.1)]),
+    )
     gids = {ln.get_gid() for ln in ax.lines}
     assert {"frames:x", "frames:y", "frames:z", "targets", "targets:x"} <= gids and "axes" not in gids
     expected = project(np.array([T[:3, 3], [-0.2, 0.1, 0.1]]), "side")
@@ -328,8 +365,9 @@ def test_a_small_hand_built_tree(mpl, tmp_path):
         assert {"axes", "axes:prismatic", "link:body", "link:left_upper"} <= gids
         if view != "3d":
             assert ax.get_xlabel().endswith("[m] (base)")
-            np.testing.assert_allclose(line(ax, "effector:left_tool").get_xydata()[0],
-                                       project(tree.fk(q, "left_tool")[:3, 3], view))
+            np.testing.assert_allclose(
+                line(ax, "effector:left_tool").get_xydata()[0], project(tree.fk(q, "left_tool")[:3, 3], view)
+            )
         path = save_figure(ax.figure, tmp_path / f"small_{view}.png", dpi=80)
         assert_not_blank(path, 0.002)
     fig = draw_views(tree, q, q_second=np.zeros(tree.nq), frame_name="base", highlight=("camera",))
@@ -349,14 +387,17 @@ def test_floating_base_skips_the_virtual_segments(mpl):
     np.testing.assert_allclose(links["r_hip_pitch"][0], geo.root, atol=1e-12)
     ax = draw_skeleton(robot, q, view="front", frame_name="world")
     np.testing.assert_allclose(line(ax, "root").get_xydata()[0], project(geo.root, "front"))
-    np.testing.assert_allclose(line(ax, "effector:r_hand").get_xydata()[0],
-                               project(robot.fk(q, "r_hand")[:3, 3], "front"))
+    np.testing.assert_allclose(
+        line(ax, "effector:r_hand").get_xydata()[0], project(robot.fk(q, "r_hand")[:3, 3], "front")
+    )
 
 
 def test_q_as_a_mapping(robot, mpl):
     ax = draw_skeleton(robot, REACH, view="side")
-    np.testing.assert_allclose(line(ax, "effector:r_hand").get_xydata()[0],
-                               project(robot.fk(robot.q_from_dict(REACH), "r_hand")[:3, 3], "side"))
+    np.testing.assert_allclose(
+        line(ax, "effector:r_hand").get_xydata()[0],
+        project(robot.fk(robot.q_from_dict(REACH), "r_hand")[:3, 3], "side"),
+    )
 
 
 def test_a_chain_draws_too(robot, mpl):

@@ -118,14 +118,24 @@ def compare_dh_rows(robot=None) -> list[dict]:
             printed = np.asarray(coord, float)
             b_axis = webots_axis_in_seed(axis_w)
             angle = line_angle_deg(axis, b_axis)
-            out.append(dict(
-                group=group, section=section, table=table, joint=joint,
-                dh_point=point * 1000.0, printed=printed * 1000.0,
-                d_origin=float(np.linalg.norm(point - printed)) * 1000.0,
-                d_line=distance_to_line(printed, point, axis) * 1000.0,
-                dh_axis=axis, b_axis=b_axis, axis_webots=np.asarray(axis_w, float),
-                angle=angle, dot=float(np.dot(axis, b_axis)), same_sign=bool(np.dot(axis, b_axis) > 0.0),
-            ))
+            out.append(
+                dict(
+                    group=group,
+                    section=section,
+                    table=table,
+                    joint=joint,
+                    dh_point=point * 1000.0,
+                    printed=printed * 1000.0,
+                    d_origin=float(np.linalg.norm(point - printed)) * 1000.0,
+                    d_line=distance_to_line(printed, point, axis) * 1000.0,
+                    dh_axis=axis,
+                    b_axis=b_axis,
+                    axis_webots=np.asarray(axis_w, float),
+                    angle=angle,
+                    dot=float(np.dot(axis, b_axis)),
+                    same_sign=bool(np.dot(axis, b_axis) > 0.0),
+                )
+            )
     return out
 
 
@@ -142,8 +152,15 @@ def translation_checks() -> list[dict]:
             prev = PREVIOUS[joint]
             diff = webots_coord(joint) - (np.zeros(3) if prev is None else webots_coord(prev))
             printed = np.asarray(trans, float)
-            out.append(dict(joint=joint, previous=prev, diff=diff * 1000.0, printed=printed * 1000.0,
-                            error=float(np.linalg.norm(diff - printed)) * 1000.0))
+            out.append(
+                dict(
+                    joint=joint,
+                    previous=prev,
+                    diff=diff * 1000.0,
+                    printed=printed * 1000.0,
+                    error=float(np.linalg.norm(diff - printed)) * 1000.0,
+                )
+            )
     return out
 
 
@@ -248,8 +265,14 @@ def tip_errors(tip: str, variant: str, Q=None, robot=None) -> dict:
     T_b = poe(lines, Q[:, cols], T0_b)
     dp = np.linalg.norm(T_b[:, :3, 3] - T_dh[:, :3, 3], axis=-1) * 1000.0
     dR = np.linalg.norm(spatial.to_axis_angle(np.swapaxes(T_dh[:, :3, :3], -1, -2) @ T_b[:, :3, :3]), axis=-1)
-    return dict(q0=float(dp[0]), median=float(np.median(dp[1:])), p95=float(np.percentile(dp[1:], 95)),
-                max=float(dp[1:].max()), rot_max=math.degrees(float(dR[1:].max())), rot_q0=math.degrees(float(dR[0])))
+    return dict(
+        q0=float(dp[0]),
+        median=float(np.median(dp[1:])),
+        p95=float(np.percentile(dp[1:], 95)),
+        max=float(dp[1:].max()),
+        rot_max=math.degrees(float(dR[1:].max())),
+        rot_q0=math.degrees(float(dR[0])),
+    )
 
 
 def head_rows(robot=None) -> list[dict]:
@@ -259,11 +282,19 @@ def head_rows(robot=None) -> list[dict]:
     for joint, coord, _, axis_w in appendix_b_rows("head"):
         point, axis = joint_line(robot, joint)
         used_w = np.asarray(tables.HEAD_AXIS_CORRECTIONS.get(joint, axis_w), float)
-        out.append(dict(joint=joint, printed=np.asarray(coord, float) * 1000.0, model=point * 1000.0,
-                        axis_webots=np.asarray(axis_w, float), used_webots=used_w, axis=axis,
-                        corrected=joint in tables.HEAD_AXIS_CORRECTIONS,
-                        chain=chain[joint] * 1000.0,
-                        chain_error=float(np.linalg.norm(chain[joint] - np.asarray(coord, float))) * 1000.0))
+        out.append(
+            dict(
+                joint=joint,
+                printed=np.asarray(coord, float) * 1000.0,
+                model=point * 1000.0,
+                axis_webots=np.asarray(axis_w, float),
+                used_webots=used_w,
+                axis=axis,
+                corrected=joint in tables.HEAD_AXIS_CORRECTIONS,
+                chain=chain[joint] * 1000.0,
+                chain_error=float(np.linalg.norm(chain[joint] - np.asarray(coord, float))) * 1000.0,
+            )
+        )
     return out
 
 
@@ -341,8 +372,10 @@ def render_dh_comparison() -> str:
             d_origin = f"**{d_origin}**"
         if r["d_line"] > 1.0:
             d_line = f"**{d_line}**"
-        lines.append(f"| {r['joint']} | {vec(r['dh_point'])} | {vec(r['printed'])} | {d_origin} | {d_line} "
-                     f"| {ivec(r['dh_axis'])} | {ivec(r['b_axis'])} | {angle} | {sign} |")
+        lines.append(
+            f"| {r['joint']} | {vec(r['dh_point'])} | {vec(r['printed'])} | {d_origin} | {d_line} "
+            f"| {ivec(r['dh_axis'])} | {ivec(r['b_axis'])} | {angle} | {sign} |"
+        )
     return "\n".join(lines)
 
 
@@ -387,8 +420,10 @@ def render_tip_errors() -> str:
             if tip.endswith("foot") and variant == "typos_fixed":
                 continue  # the legs have no typo to fix: the same as "coords"
             e = tip_errors(tip, variant, Q, robot)
-            lines.append(f"| {tip} | {label} | {num(e['q0'], 1)} | {num(e['median'], 1)} | {num(e['p95'], 1)} "
-                         f"| {num(e['max'], 1)} | {num(e['rot_max'], 1)} |")
+            lines.append(
+                f"| {tip} | {label} | {num(e['q0'], 1)} | {num(e['median'], 1)} | {num(e['p95'], 1)} "
+                f"| {num(e['max'], 1)} | {num(e['rot_max'], 1)} |"
+            )
     return "\n".join(lines)
 
 
@@ -403,8 +438,10 @@ def render_head() -> str:
         err = num(r["chain_error"], 1)
         if r["chain_error"] > 1.0:
             err = f"**{err}**"
-        lines.append(f"| {r['joint']} | {vec(r['printed'])} | {vec(r['model'])} | {ivec(r['axis_webots'])} | {used} "
-                     f"| {ivec(r['axis'])} | {vec(r['chain'])} | {err} |")
+        lines.append(
+            f"| {r['joint']} | {vec(r['printed'])} | {vec(r['model'])} | {ivec(r['axis_webots'])} | {used} "
+            f"| {ivec(r['axis'])} | {vec(r['chain'])} | {err} |"
+        )
     return "\n".join(lines)
 
 
@@ -417,8 +454,10 @@ def render_end_effectors() -> str:
     ]
     for name in END_EFFECTORS:
         T = robot.fk(q, name)
-        lines.append(f"| {name} | {robot.parent_of(name)} | {vec(T[:3, 3] * 1000.0)} | {ivec(T[:3, 0])} "
-                     f"| {ivec(T[:3, 1])} | {ivec(T[:3, 2])} |")
+        lines.append(
+            f"| {name} | {robot.parent_of(name)} | {vec(T[:3, 3] * 1000.0)} | {ivec(T[:3, 0])} "
+            f"| {ivec(T[:3, 1])} | {ivec(T[:3, 2])} |"
+        )
     return "\n".join(lines)
 
 
@@ -431,8 +470,10 @@ def render_segment_frames() -> str:
     ]
     for name in robot.segment_names:
         T = robot.fk(q, name)
-        lines.append(f"| {name} | {robot.parent_of(name)} | {segment_description(name)} | {vec(T[:3, 3] * 1000.0)} "
-                     f"| {ivec(T[:3, 0])} | {ivec(T[:3, 1])} | {ivec(T[:3, 2])} |")
+        lines.append(
+            f"| {name} | {robot.parent_of(name)} | {segment_description(name)} | {vec(T[:3, 3] * 1000.0)} "
+            f"| {ivec(T[:3, 0])} | {ivec(T[:3, 1])} | {ivec(T[:3, 2])} |"
+        )
     return "\n".join(lines)
 
 

@@ -111,8 +111,12 @@ def frame_errors(ik, urdf, pairs, Q_ik, Q_u) -> dict | None:
         pos.append(1000.0 * np.linalg.norm(I[:, :3, 3] - U[:, :3, 3], axis=-1))
         rot.append(rot_err_deg(I, U))
     pos, rot = np.concatenate(pos), np.concatenate(rot)
-    return {"pos_max": float(pos.max()), "pos_med": float(np.median(pos)),
-            "rot_max": float(rot.max()), "rot_med": float(np.median(rot))}
+    return {
+        "pos_max": float(pos.max()),
+        "pos_med": float(np.median(pos)),
+        "rot_max": float(rot.max()),
+        "rot_med": float(np.median(rot)),
+    }
 
 
 def axis_lines(tree, Q):
@@ -207,12 +211,20 @@ def seed_vs_ikin(version: str, align_signs: bool = False) -> dict:
             Qi[:, ik.joint_names.index(j)] *= -1.0
     Ps, Pi = _poses(seed, Qs), _poses(ik, Qi)
     out = {}
-    for what, names in (("hand", ("r_hand", "l_hand")), ("foot", ("r_foot", "l_foot")),
-                        ("head", ("head",)), ("eye", ("r_eye", "l_eye"))):
+    for what, names in (
+        ("hand", ("r_hand", "l_hand")),
+        ("foot", ("r_foot", "l_foot")),
+        ("head", ("head",)),
+        ("eye", ("r_eye", "l_eye")),
+    ):
         pos = np.concatenate([1000 * np.linalg.norm(Ps[n][:, :3, 3] - Pi[n][:, :3, 3], axis=-1) for n in names])
         rot = np.concatenate([rot_err_deg(Ps[n], Pi[n]) for n in names])
-        out[what] = {"pos_max": float(pos.max()), "pos_med": float(np.median(pos)),
-                     "rot_max": float(rot.max()), "rot_med": float(np.median(rot))}
+        out[what] = {
+            "pos_max": float(pos.max()),
+            "pos_med": float(np.median(pos)),
+            "rot_max": float(rot.max()),
+            "rot_med": float(np.median(rot)),
+        }
     return out
 
 
@@ -244,23 +256,33 @@ def render_versions() -> str:
 
 
 def render_parts() -> str:
-    lines = ["| URDF | arms: hand pos max [mm] per iKin arm version | legs: foot pos max [mm] per iKin leg version "
-             "| head: neck axis distance max [mm] per iKin head version |", "|---|---|---|---|"]
+    lines = [
+        "| URDF | arms: hand pos max [mm] per iKin arm version | legs: foot pos max [mm] per iKin leg version "
+        "| head: neck axis distance max [mm] per iKin head version |",
+        "|---|---|---|---|",
+    ]
     for robot in icub_models_robots():
         b = best_parts(robot)
 
         def cell(part, key):
             items = sorted(b[part].items(), key=lambda kv: kv[1][key] if kv[1] else 1e9)
-            return ", ".join(f"{'**' if k == 0 else ''}{v}: {num(e[key] if e else None)}{'**' if k == 0 else ''}"
-                             for k, (v, e) in enumerate(items))
+            return ", ".join(
+                f"{'**' if k == 0 else ''}{v}: {num(e[key] if e else None)}{'**' if k == 0 else ''}"
+                for k, (v, e) in enumerate(items)
+            )
 
-        lines.append(f"| {robot} | {cell('arms', 'pos_max')} | {cell('legs', 'pos_max')} | {cell('head', 'dist_max')} |")
+        lines.append(
+            f"| {robot} | {cell('arms', 'pos_max')} | {cell('legs', 'pos_max')} | {cell('head', 'dist_max')} |"
+        )
     return "\n".join(lines)
 
 
 def render_details() -> str:
-    lines = ["| iKin version | official URDF | forearm pos [mm] max / med | upper leg pos [mm] max / med "
-             "| IMU rot [deg] max / med |", "|---|---|---|---|---|"]
+    lines = [
+        "| iKin version | official URDF | forearm pos [mm] max / med | upper leg pos [mm] max / med "
+        "| IMU rot [deg] max / med |",
+        "|---|---|---|---|---|",
+    ]
     for version, robot in PAIRS:
         c = compare(version, robot)
         fa, _ = pr(c["forearm"])
@@ -271,9 +293,11 @@ def render_details() -> str:
 
 
 def render_seed() -> str:
-    lines = ["| today's model | hand pos [mm] max / med | hand rot [deg] max / med | foot pos [mm] max / med "
-             "| foot rot [deg] max / med | head pos [mm] max / med | eye pos [mm] max / med |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "| today's model | hand pos [mm] max / med | hand rot [deg] max / med | foot pos [mm] max / med "
+        "| foot rot [deg] max / med | head pos [mm] max / med | eye pos [mm] max / med |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for version in VERSIONS:
         for align in (False, True):
             s = seed_vs_ikin(version, align)
@@ -289,8 +313,13 @@ def render_flips() -> str:
     return ", ".join(f"`{j}`" for j in flipped_joints(seed, build_ikin("v1").tree))
 
 
-BLOCKS = {"versions": render_versions, "details": render_details, "parts": render_parts, "seed": render_seed,
-          "flips": render_flips}
+BLOCKS = {
+    "versions": render_versions,
+    "details": render_details,
+    "parts": render_parts,
+    "seed": render_seed,
+    "flips": render_flips,
+}
 _BLOCK = re.compile(r"(<!-- BEGIN GENERATED: (\w+) -->\n)(.*?)(<!-- END GENERATED: \2 -->)", re.S)
 
 

@@ -34,18 +34,54 @@ from .model.view import Evaluation as _Evaluation
 from .model.view import register as _register
 from .robots.icub import icub
 
-
 # the free functions behind the friendly views (model/view.py says why they are wired here)
-_register(_Evaluation(fk=_kinematics.fk, fk_all=_kinematics.fk_all, jacobian=_kinematics.jacobian,
-                      bound=_kinematics.bound, ik=_ik.ik, ik_velocity=_ik.ik_velocity))
+_register(
+    _Evaluation(
+        fk=_kinematics.fk,
+        fk_all=_kinematics.fk_all,
+        jacobian=_kinematics.jacobian,
+        bound=_kinematics.bound,
+        ik=_ik.ik,
+        ik_velocity=_ik.ik_velocity,
+    )
+)
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "icub", "Chain", "Tree", "Segment", "Joint", "JointType", "DHRow", "DHConvention", "spatial",
-    "compile", "Model", "Data", "fk", "fk_all", "jacobian",
-    "IKResult", "IKMethod", "IKReason", "VelocityMethod",
-    "IcubkinError", "ShapeError", "DTypeError", "NonFiniteError", "InvalidFrameError", "UnknownNameError",
-    "DuplicateNameError", "JointLimitError", "ModelError", "UrdfError", "__version__",
-    "load_urdf", "read_urdf", "save_urdf", "Coupling", "CoupledTree",
+    "icub",
+    "Chain",
+    "Tree",
+    "Segment",
+    "Joint",
+    "JointType",
+    "DHRow",
+    "DHConvention",
+    "spatial",
+    "compile",
+    "Model",
+    "Data",
+    "fk",
+    "fk_all",
+    "jacobian",
+    "IKResult",
+    "IKMethod",
+    "IKReason",
+    "VelocityMethod",
+    "IcubkinError",
+    "ShapeError",
+    "DTypeError",
+    "NonFiniteError",
+    "InvalidFrameError",
+    "UnknownNameError",
+    "DuplicateNameError",
+    "JointLimitError",
+    "ModelError",
+    "UrdfError",
+    "__version__",
+    "load_urdf",
+    "read_urdf",
+    "save_urdf",
+    "Coupling",
+    "CoupledTree",
 ]

@@ -53,7 +53,7 @@ def _arr(x, name: str = "value") -> np.ndarray:
 
 
 def _trailing(a: np.ndarray, shape: tuple[int, ...], name: str) -> None:
-    if a.shape[a.ndim - len(shape):] != shape or a.ndim < len(shape):
+    if a.shape[a.ndim - len(shape) :] != shape or a.ndim < len(shape):
         raise ShapeError(f"{name} must have shape (..., {', '.join(map(str, shape))}), got {a.shape}")
 
 
@@ -279,9 +279,11 @@ def frame_defects(T):
             for j in range(3):
                 v = T[b, 0, i] * T[b, 0, j] + T[b, 1, i] * T[b, 1, j] + T[b, 2, i] * T[b, 2, j]
                 orth = max(orth, abs(v - (1.0 if i == j else 0.0)))
-        d = (T[b, 0, 0] * (T[b, 1, 1] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 1])
-             - T[b, 0, 1] * (T[b, 1, 0] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 0])
-             + T[b, 0, 2] * (T[b, 1, 0] * T[b, 2, 1] - T[b, 1, 1] * T[b, 2, 0]))
+        d = (
+            T[b, 0, 0] * (T[b, 1, 1] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 1])
+            - T[b, 0, 1] * (T[b, 1, 0] * T[b, 2, 2] - T[b, 1, 2] * T[b, 2, 0])
+            + T[b, 0, 2] * (T[b, 1, 0] * T[b, 2, 1] - T[b, 1, 1] * T[b, 2, 0])
+        )
         det_min = min(det_min, d)
         row = max(row, abs(T[b, 3, 0]), abs(T[b, 3, 1]), abs(T[b, 3, 2]), abs(T[b, 3, 3] - 1.0))
     return True, orth, det_min, row

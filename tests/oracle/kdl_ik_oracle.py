@@ -141,8 +141,9 @@ def run_case(case, chains, out):
     name, kind = case["name"], case["kind"]
     if kind == "diff":
         T1, T2 = load(case, "T1"), load(case, "T2")
-        out[f"{name}|twist"] = np.array([[KDL.diff(frame(a), frame(b))[k] for k in range(6)]
-                                         for a, b in zip(T1.tolist(), T2.tolist())])
+        out[f"{name}|twist"] = np.array(
+            [[KDL.diff(frame(a), frame(b))[k] for k in range(6)] for a, b in zip(T1.tolist(), T2.tolist())]
+        )
         return
     chain = chains[case["chain"]]
     n = chain.getNrOfJoints()
@@ -206,20 +207,23 @@ def run_case(case, chains, out):
         keep = [fk]
         if kind == "lma":
             if case.get("L") is None:
-                solver = KDL.ChainIkSolverPos_LMA(chain, float(case["eps"]), int(case["maxiter"]),
-                                                  float(case["eps_joints"]))
+                solver = KDL.ChainIkSolverPos_LMA(
+                    chain, float(case["eps"]), int(case["maxiter"]), float(case["eps_joints"])
+                )
             else:
                 L = np.array(case["L"], dtype=np.float64).reshape(6, 1)
-                solver = KDL.ChainIkSolverPos_LMA(chain, L, float(case["eps"]), int(case["maxiter"]),
-                                                  float(case["eps_joints"]))
+                solver = KDL.ChainIkSolverPos_LMA(
+                    chain, L, float(case["eps"]), int(case["maxiter"]), float(case["eps_joints"])
+                )
         else:
             vs = vel_solver(chain, case["vel"])
             keep.append(vs)
             if kind == "nr":
                 solver = KDL.ChainIkSolverPos_NR(chain, fk, vs, int(case["maxiter"]), float(case["eps"]))
             else:
-                solver = KDL.ChainIkSolverPos_NR_JL(chain, jnt(case["lower"]), jnt(case["upper"]), fk, vs,
-                                                    int(case["maxiter"]), float(case["eps"]))
+                solver = KDL.ChainIkSolverPos_NR_JL(
+                    chain, jnt(case["lower"]), jnt(case["upper"]), fk, vs, int(case["maxiter"]), float(case["eps"])
+                )
         N = targets.shape[0]
         qs = np.zeros((N, n))
         rc = np.zeros(N, dtype=np.int64)
@@ -272,9 +276,17 @@ def chain_description(chain) -> list:
     for s in chain.segments:
         j = s.joint
         kind = {0: "fixed", 1: "revolute", 2: "prismatic"}[int(j.type)]
-        out.append({"name": s.name, "type": kind, "joint": j.name, "axis": list(map(float, j.axis)),
-                    "origin": list(map(float, j.origin)), "offset": float(j.offset),
-                    "f_tip": np.asarray(s.f_tip, dtype=np.float64).tolist()})
+        out.append(
+            {
+                "name": s.name,
+                "type": kind,
+                "joint": j.name,
+                "axis": list(map(float, j.axis)),
+                "origin": list(map(float, j.origin)),
+                "offset": float(j.offset),
+                "f_tip": np.asarray(s.f_tip, dtype=np.float64).tolist(),
+            }
+        )
     return out
 
 
@@ -321,13 +333,18 @@ def call(request: dict, workdir, python: str | None = None, timeout: float = 600
         return obj
 
     req = dict(request)
-    req["cases"] = [{k: (files(v) if isinstance(v, np.ndarray) else v) for k, v in c.items()}
-                    for c in request["cases"]]
+    req["cases"] = [{k: (files(v) if isinstance(v, np.ndarray) else v) for k, v in c.items()} for c in request["cases"]]
     req_path, out_path = workdir / "request.json", workdir / "out.npz"
     req_path.write_text(json.dumps(req))
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTHON")}  # keep the venv out
-    proc = subprocess.run([python, os.path.abspath(__file__), str(req_path), str(out_path)],
-                          capture_output=True, text=True, timeout=timeout, cwd=str(workdir), env=env)
+    proc = subprocess.run(
+        [python, os.path.abspath(__file__), str(req_path), str(out_path)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=str(workdir),
+        env=env,
+    )
     if proc.returncode != 0:
         raise RuntimeError(f"the KDL IK oracle failed (rc {proc.returncode}):\n{proc.stderr[-4000:]}")
     with np.load(out_path) as npz:
@@ -369,8 +386,9 @@ def build_cases():
         Q = np.vstack([np.zeros(ch.nq), ch.lower, ch.upper, ch.sample_q(100, seed=11)])
         cases.append({"name": f"fk_{name}", "kind": "fk", "chain": name, "q": Q})
     T1 = chains["arm"].fk(chains["arm"].sample_q(300, seed=12))
-    ang = np.concatenate([10.0 ** rng.uniform(-12, -1, 100), np.pi - 10.0 ** rng.uniform(-12, -1, 100),
-                          rng.uniform(0, np.pi, 100)])
+    ang = np.concatenate(
+        [10.0 ** rng.uniform(-12, -1, 100), np.pi - 10.0 ** rng.uniform(-12, -1, 100), rng.uniform(0, np.pi, 100)]
+    )
     ax = rng.normal(size=(300, 3))
     R = icubkin.spatial.from_axis_angle(ax / np.linalg.norm(ax, axis=1, keepdims=True) * ang[:, None])
     T2 = T1 @ R
@@ -388,12 +406,12 @@ def build_cases():
         for i in range(N):
             d = rng.uniform(0.1, 3.0, n)
             wx = np.diag(rng.uniform(0.1, 3.0, 6)) if i % 2 else np.eye(6)
-            if i < 16:                   # the seed's singular start: q = 0, torso frozen (arm), every lambda
+            if i < 16:  # the seed's singular start: q = 0, torso frozen (arm), every lambda
                 Q[i] = 0.0
                 d = np.array(ARM_WQ_TORSO_FROZEN, float) if name == "arm" else np.ones(n)
                 wx = np.eye(6)
                 kind.append("q0_torso_frozen")
-            elif i % 5 == 0:             # damping active: every weighted singular value below eps
+            elif i % 5 == 0:  # damping active: every weighted singular value below eps
                 d = d * 1e-6
                 kind.append("damped")
             elif i % 5 == 1 and name == "arm":
@@ -406,8 +424,19 @@ def build_cases():
             else:
                 kind.append("positive")
             WQ[i], WX[i] = np.diag(d), wx
-        cases.append({"name": f"wdls_{name}", "kind": "wdls", "chain": name, "q": Q, "twist": V, "wq": WQ,
-                      "wx": WX, "lam": lam, "labels": kind})
+        cases.append(
+            {
+                "name": f"wdls_{name}",
+                "kind": "wdls",
+                "chain": name,
+                "q": Q,
+                "twist": V,
+                "wq": WQ,
+                "wx": WX,
+                "lam": lam,
+                "labels": kind,
+            }
+        )
 
     # where KDL's wdls divides 0 by 0: rank-deficient weighted Jacobians
     ch = chains["arm"]
@@ -415,9 +444,18 @@ def build_cases():
     V = rng.normal(size=(8, 6))
     for spec, (dq, dx) in SINGULAR_SPECS.items():
         for lam in SINGULAR_LAMBDAS:
-            cases.append({"name": f"singular_{spec}_{lam}", "kind": "wdls", "chain": "arm", "q": Q, "twist": V,
-                          "wq": np.repeat(np.diag(np.array(dq, float))[None], 8, 0),
-                          "wx": np.repeat(np.diag(np.array(dx, float))[None], 8, 0), "lam": np.full(8, lam)})
+            cases.append(
+                {
+                    "name": f"singular_{spec}_{lam}",
+                    "kind": "wdls",
+                    "chain": "arm",
+                    "q": Q,
+                    "twist": V,
+                    "wq": np.repeat(np.diag(np.array(dq, float))[None], 8, 0),
+                    "wx": np.repeat(np.diag(np.array(dx, float))[None], 8, 0),
+                    "lam": np.full(8, lam),
+                }
+            )
 
     # ChainIkSolverVel_pinv and _pinv_nso (eps = KDL's 1e-5, and 0.05 to exercise the truncation)
     for name, ch in chains.items():
@@ -430,8 +468,19 @@ def build_cases():
         for eps in (1e-5, 0.05):
             cases.append({"name": f"pinv_{name}_{eps}", "kind": "pinv", "chain": name, "q": Q, "twist": V, "eps": eps})
             for alpha in (0.25, 1.0):
-                cases.append({"name": f"nso_{name}_{eps}_{alpha}", "kind": "pinv_nso", "chain": name, "q": Q,
-                              "twist": V, "opt_pos": opt, "weights": w, "alpha": alpha, "eps": eps})
+                cases.append(
+                    {
+                        "name": f"nso_{name}_{eps}_{alpha}",
+                        "kind": "pinv_nso",
+                        "chain": name,
+                        "q": Q,
+                        "twist": V,
+                        "opt_pos": opt,
+                        "weights": w,
+                        "alpha": alpha,
+                        "eps": eps,
+                    }
+                )
 
     # position solvers: targets = FK of random q within the limits, q0 = zeros clipped into the limits
     pinv = {"solver": "pinv", "eps": 1e-5}
@@ -441,20 +490,73 @@ def build_cases():
         T = ch.fk(Qt)
         Q0 = np.repeat(np.clip(np.zeros(n), ch.lower, ch.upper)[None], N, 0)
         lims = {"lower": ch.lower.tolist(), "upper": ch.upper.tolist()}
-        cases.append({"name": f"nr_jl_{name}", "kind": "nr_jl", "chain": name, "targets": T, "q0": Q0,
-                      "maxiter": 100, "eps": 1e-6, "vel": pinv, **lims})
-        cases.append({"name": f"lma_{name}", "kind": "lma", "chain": name, "targets": T, "q0": Q0, "L": None,
-                      "eps": 1e-5, "maxiter": 500, "eps_joints": 1e-15})
-        cases.append({"name": f"lma_L_{name}", "kind": "lma", "chain": name, "targets": T[:50], "q0": Q0[:50],
-                      "L": [1, 1, 1, 0.1, 0.1, 0.1], "eps": 1e-5, "maxiter": 500, "eps_joints": 1e-15})
+        cases.append(
+            {
+                "name": f"nr_jl_{name}",
+                "kind": "nr_jl",
+                "chain": name,
+                "targets": T,
+                "q0": Q0,
+                "maxiter": 100,
+                "eps": 1e-6,
+                "vel": pinv,
+                **lims,
+            }
+        )
+        cases.append(
+            {
+                "name": f"lma_{name}",
+                "kind": "lma",
+                "chain": name,
+                "targets": T,
+                "q0": Q0,
+                "L": None,
+                "eps": 1e-5,
+                "maxiter": 500,
+                "eps_joints": 1e-15,
+            }
+        )
+        cases.append(
+            {
+                "name": f"lma_L_{name}",
+                "kind": "lma",
+                "chain": name,
+                "targets": T[:50],
+                "q0": Q0[:50],
+                "L": [1, 1, 1, 0.1, 0.1, 0.1],
+                "eps": 1e-5,
+                "maxiter": 500,
+                "eps_joints": 1e-15,
+            }
+        )
         # NR (no limits) from near the answer: well conditioned
         Qn = Qt[:50] + rng.uniform(-0.3, 0.3, (50, n))
-        cases.append({"name": f"nr_near_{name}", "kind": "nr", "chain": name, "targets": T[:50], "q0": Qn,
-                      "maxiter": 100, "eps": 1e-6, "vel": pinv})
+        cases.append(
+            {
+                "name": f"nr_near_{name}",
+                "kind": "nr",
+                "chain": name,
+                "targets": T[:50],
+                "q0": Qn,
+                "maxiter": 100,
+                "eps": 1e-6,
+                "vel": pinv,
+            }
+        )
         # NR from the clipped zeros: first steps of hundreds of radians (sigma_min ~ 1e-3)
         for m in (1, 2, 100):
-            cases.append({"name": f"nr_far_{name}_{m}", "kind": "nr", "chain": name, "targets": T[:50],
-                          "q0": Q0[:50], "maxiter": m, "eps": 1e-6, "vel": pinv})
+            cases.append(
+                {
+                    "name": f"nr_far_{name}_{m}",
+                    "kind": "nr",
+                    "chain": name,
+                    "targets": T[:50],
+                    "q0": Q0[:50],
+                    "maxiter": m,
+                    "eps": 1e-6,
+                    "vel": pinv,
+                }
+            )
 
     # the seed's experiment: NR_JL + wdls, torso frozen, q0 = 0, targets the torso cannot help with
     ch = chains["arm"]
@@ -463,15 +565,47 @@ def build_cases():
     T = ch.fk(Qt)
     lims = {"lower": ch.lower.tolist(), "upper": ch.upper.tolist()}
     for lam in (0.0, 0.2):
-        vel = {"solver": "wdls", "eps": 1e-5, "lam": lam, "wq": np.diag(np.array(ARM_WQ_TORSO_FROZEN, float)).tolist(),
-               "wx": np.eye(6).tolist()}
-        cases.append({"name": f"seed_nr_jl_{lam}", "kind": "nr_jl", "chain": "arm", "targets": T,
-                      "q0": np.zeros((40, 10)), "maxiter": 100, "eps": 1e-6, "vel": vel, **lims})
+        vel = {
+            "solver": "wdls",
+            "eps": 1e-5,
+            "lam": lam,
+            "wq": np.diag(np.array(ARM_WQ_TORSO_FROZEN, float)).tolist(),
+            "wx": np.eye(6).tolist(),
+        }
+        cases.append(
+            {
+                "name": f"seed_nr_jl_{lam}",
+                "kind": "nr_jl",
+                "chain": "arm",
+                "targets": T,
+                "q0": np.zeros((40, 10)),
+                "maxiter": 100,
+                "eps": 1e-6,
+                "vel": vel,
+                **lims,
+            }
+        )
     # NR_JL + wdls with lambda = 0 and the orientation weighted out: KDL's steps are NaN
-    vel = {"solver": "wdls", "eps": 1e-5, "lam": 0.0, "wq": np.eye(10).tolist(),
-           "wx": np.diag([1.0, 1, 1, 0, 0, 0]).tolist()}
-    cases.append({"name": "nan_nr_jl", "kind": "nr_jl", "chain": "arm", "targets": T[:10], "q0": np.zeros((10, 10)),
-                  "maxiter": 100, "eps": 1e-6, "vel": vel, **lims})
+    vel = {
+        "solver": "wdls",
+        "eps": 1e-5,
+        "lam": 0.0,
+        "wq": np.eye(10).tolist(),
+        "wx": np.diag([1.0, 1, 1, 0, 0, 0]).tolist(),
+    }
+    cases.append(
+        {
+            "name": "nan_nr_jl",
+            "kind": "nr_jl",
+            "chain": "arm",
+            "targets": T[:10],
+            "q0": np.zeros((10, 10)),
+            "maxiter": 100,
+            "eps": 1e-6,
+            "vel": vel,
+            **lims,
+        }
+    )
     return chains, cases
 
 
@@ -485,8 +619,10 @@ def session(workdir_factory) -> tuple:
     """
     if "result" not in _SESSION:
         chains, cases = build_cases()
-        request = {"chains": {k: chain_description(c) for k, c in chains.items()},
-                   "cases": [{k: v for k, v in c.items() if k != "labels"} for c in cases]}
+        request = {
+            "chains": {k: chain_description(c) for k, c in chains.items()},
+            "cases": [{k: v for k, v in c.items() if k != "labels"} for c in cases],
+        }
         out = call(request, workdir_factory())
         _SESSION["result"] = (chains, {c["name"]: c for c in cases}, out)
     return _SESSION["result"]

@@ -104,8 +104,11 @@ def is_moving(joint: KDL.Joint) -> bool:
 
 
 def chain_joint_names(chain: KDL.Chain) -> list:
-    return [chain.getSegment(i).getJoint().getName() for i in range(chain.getNrOfSegments())
-            if is_moving(chain.getSegment(i).getJoint())]
+    return [
+        chain.getSegment(i).getJoint().getName()
+        for i in range(chain.getNrOfSegments())
+        if is_moving(chain.getSegment(i).getJoint())
+    ]
 
 
 def chain_segment_names(chain: KDL.Chain) -> list:
@@ -181,8 +184,12 @@ class Model:
         t = self.tables
         R = self.R
         # torso: fixed base (T_Ro0 turned into the frame), pitch, roll, yaw without a frame
-        self.add(KDL.Segment("torso_base", KDL.Joint("torso_base_fixed", KDL.Joint.Fixed),
-                             KDL.Frame(R) * t_ro0(t.T_RO0_ARMS)), ROOT)
+        self.add(
+            KDL.Segment(
+                "torso_base", KDL.Joint("torso_base_fixed", KDL.Joint.Fixed), KDL.Frame(R) * t_ro0(t.T_RO0_ARMS)
+            ),
+            ROOT,
+        )
         parent = "torso_base"
         for row in t.TORSO:
             self.add(dh_segment(row), parent)
@@ -205,8 +212,12 @@ class Model:
             self._row_limits(rows)
         # legs on the root
         for side, table, T in (("r", t.RIGHT_LEG, t.T_RO0_RIGHT_LEG), ("l", t.LEFT_LEG, t.T_RO0_LEFT_LEG)):
-            self.add(KDL.Segment(f"{side}_leg_base", KDL.Joint(f"{side}_leg_base_fixed", KDL.Joint.Fixed),
-                                 KDL.Frame(R) * t_ro0(T)), ROOT)
+            self.add(
+                KDL.Segment(
+                    f"{side}_leg_base", KDL.Joint(f"{side}_leg_base_fixed", KDL.Joint.Fixed), KDL.Frame(R) * t_ro0(T)
+                ),
+                ROOT,
+            )
             parent = f"{side}_leg_base"
             for row in table:
                 self.add(dh_segment(row), parent)
@@ -311,8 +322,11 @@ def tree_index_by_probing(model: Model, solver_pose) -> dict:
     for k in range(n):
         q = KDL.JntArray(n)
         q[k] = 0.7
-        moved = {s for s in model.order
-                 if max(abs(a - b) for ra, rb in zip(solver_pose(q, s), zero[s]) for a, b in zip(ra, rb)) > 1e-9}
+        moved = {
+            s
+            for s in model.order
+            if max(abs(a - b) for ra, rb in zip(solver_pose(q, s), zero[s]) for a, b in zip(ra, rb)) > 1e-9
+        }
         top = [s for s in moved if model.parent[s] not in moved]
         if len(top) != 1 or not is_moving(model.segments[top[0]].getJoint()):
             raise RuntimeError(f"cannot tell which joint KDL's tree index {k} is: {sorted(top)}")
@@ -327,9 +341,15 @@ def run(request: dict):
     tips = list(request["tips"])
     based = [tuple(b) for b in request.get("based_chains", [])]
     out: dict = {}
-    meta: dict = {"kdl": {"TreeFkSolverPos_recursive": hasattr(KDL, "TreeFkSolverPos_recursive"),
-                          "TreeJntToJacSolver": hasattr(KDL, "TreeJntToJacSolver")},
-                  "numpy": np.__version__, "python": sys.version.split()[0], "frames": {}}
+    meta: dict = {
+        "kdl": {
+            "TreeFkSolverPos_recursive": hasattr(KDL, "TreeFkSolverPos_recursive"),
+            "TreeJntToJacSolver": hasattr(KDL, "TreeJntToJacSolver"),
+        },
+        "numpy": np.__version__,
+        "python": sys.version.split()[0],
+        "frames": {},
+    }
     models = {}
     for case in request["cases"]:
         frame = case["frame"]
@@ -366,12 +386,18 @@ def run(request: dict):
             chain_info = {t: {"joints": e.joints, "segments": e.segments} for t, e in ev["chain"].items()}
             based_info = {k: {"joints": e.joints, "segments": e.segments} for k, e in ev["based"].items()}
             meta["frames"][frame] = {
-                "segments": m.order, "parents": m.parent, "joint_names": m.joint_names,
-                "base_segments": list(BASE_SEGMENTS), "limits": m.limits,
-                "tree_nr_of_joints": m.tree.getNrOfJoints(), "tree_nr_of_segments": m.tree.getNrOfSegments(),
-                "chains": chain_info, "based": based_info,
-                "tree_fk_method": ("TreeFkSolverPos_recursive" if tree_fk
-                                   else "getChain(root, S) + ChainFkSolverPos_recursive"),
+                "segments": m.order,
+                "parents": m.parent,
+                "joint_names": m.joint_names,
+                "base_segments": list(BASE_SEGMENTS),
+                "limits": m.limits,
+                "tree_nr_of_joints": m.tree.getNrOfJoints(),
+                "tree_nr_of_segments": m.tree.getNrOfSegments(),
+                "chains": chain_info,
+                "based": based_info,
+                "tree_fk_method": (
+                    "TreeFkSolverPos_recursive" if tree_fk else "getChain(root, S) + ChainFkSolverPos_recursive"
+                ),
                 "tree_jac_method": "TreeJntToJacSolver" if tree_jac else "getChain(root, T) + ChainJntToJacSolver",
             }
         m, ev = models[frame]

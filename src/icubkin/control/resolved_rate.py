@@ -132,8 +132,9 @@ def reach(chain, goal, q0=None, params: ControllerParams = ControllerParams()) -
             break
         if step == params.max_steps:
             break
-        qdot = solve_velocity(J, params.gain * delta / params.dt, lam=params.lam, joint_weights=Wq,
-                              task_weights=Wx, method=params.method)
+        qdot = solve_velocity(
+            J, params.gain * delta / params.dt, lam=params.lam, joint_weights=Wq, task_weights=Wx, method=params.method
+        )
         qdot_max = float(np.max(np.abs(qdot)))
         q = q + params.time_step * qdot
         if params.respect_limits and np.all(np.isfinite(q)):

@@ -66,8 +66,9 @@ class Circle:
 
     def dense(self, m: int = 200) -> np.ndarray:
         """(m+1, 3) points of the whole circle, closed, for plotting."""
-        return np.concatenate([circle_poses(self.center, self.radius, self.normal, self.orientation, m)[:, :3, 3],
-                               self.points[:1]])
+        return np.concatenate(
+            [circle_poses(self.center, self.radius, self.normal, self.orientation, m)[:, :3, 3], self.points[:1]]
+        )
 
     def with_orientation(self, R) -> Circle:
         """The same circle with every pose at orientation ``R`` (3, 3)."""

@@ -9,5 +9,14 @@ from .api import IKMethod, VelocityMethod, ik, ik_velocity
 from .result import IKReason, IKResult, pose_errors
 from .velocity import VelocityInfo, solve_velocity
 
-__all__ = ["ik", "ik_velocity", "IKMethod", "VelocityMethod", "IKResult", "IKReason", "VelocityInfo",
-           "solve_velocity", "pose_errors"]
+__all__ = [
+    "ik",
+    "ik_velocity",
+    "IKMethod",
+    "VelocityMethod",
+    "IKResult",
+    "IKReason",
+    "VelocityInfo",
+    "solve_velocity",
+    "pose_errors",
+]

@@ -29,8 +29,8 @@ not use raises :class:`~icubkin.errors.ModelError`; it is never dropped silently
 from __future__ import annotations
 
 from collections.abc import Mapping
-from functools import partial
 from enum import Enum
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -69,13 +69,28 @@ _UNSET: Any = object()
 def _refuse(method: IKMethod, given: dict[str, Any], allowed: set[str]) -> None:
     bad = sorted(k for k, v in given.items() if v is not _UNSET and k not in allowed)
     if bad:
-        raise ModelError(f"method {method.value!r} does not use {', '.join(bad)} "
-                         f"(it takes {', '.join(sorted(allowed)) or 'no options'}); see icubkin.ik.ik")
+        raise ModelError(
+            f"method {method.value!r} does not use {', '.join(bad)} "
+            f"(it takes {', '.join(sorted(allowed)) or 'no options'}); see icubkin.ik.ik"
+        )
 
 
-def ik(model, targets, q0=None, *, method: IKMethod | str = IKMethod.DEFAULT, task_weights=None,
-       joint_weights=None, frozen=(), tol_pos=_UNSET, tol_rot=_UNSET, max_iter=_UNSET, seed=_UNSET,
-       velocity=_UNSET, data: Data | None = None) -> IKResult:
+def ik(
+    model,
+    targets,
+    q0=None,
+    *,
+    method: IKMethod | str = IKMethod.DEFAULT,
+    task_weights=None,
+    joint_weights=None,
+    frozen=(),
+    tol_pos=_UNSET,
+    tol_rot=_UNSET,
+    max_iter=_UNSET,
+    seed=_UNSET,
+    velocity=_UNSET,
+    data: Data | None = None,
+) -> IKResult:
     """Joint values that put one tip (a chain) or several tips (a tree) on their targets.
 
     Args:
@@ -118,14 +133,22 @@ def ik(model, targets, q0=None, *, method: IKMethod | str = IKMethod.DEFAULT, ta
         from .position import solve_default
 
         tws = _task_weights(task_weights, tips)
-        return solve_default(model, tips, poses, q0, tws, weights,
-                             tol_pos=1e-5 if tol_p is None else tol_p, tol_rot=1e-4 if tol_r is None else tol_r,
-                             max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
-                             seed=0 if seed is _UNSET else options.seed_value(seed), data=data)
+        return solve_default(
+            model,
+            tips,
+            poses,
+            q0,
+            tws,
+            weights,
+            tol_pos=1e-5 if tol_p is None else tol_p,
+            tol_rot=1e-4 if tol_r is None else tol_r,
+            max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
+            seed=0 if seed is _UNSET else options.seed_value(seed),
+            data=data,
+        )
     if data is not None:
         raise ModelError(f"method {m.value!r} does not use data (only the default method does)")
-    return _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen, tol_p, tol_r, iters,
-                given)
+    return _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen, tol_p, tol_r, iters, given)
 
 
 def _task_weights(task_weights, tips: tuple[str, ...]) -> list[np.ndarray]:
@@ -147,8 +170,10 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
         _refuse_frozen(model, tips, poses, q0, 1e-6 if tol_p is None else tol_p, 1e-6 if tol_r is None else tol_r)
     if len(tips) > 1 or model.kind is ModelKind.TREE:
         if m is not IKMethod.NR_JL:
-            raise ModelError(f"several tips (a tree) support method 'default' and 'nr_jl' "
-                             f"(KDL's TreeIkSolverPos_NR_JL), got {m.value!r}")
+            raise ModelError(
+                f"several tips (a tree) support method 'default' and 'nr_jl' "
+                f"(KDL's TreeIkSolverPos_NR_JL), got {m.value!r}"
+            )
         _refuse(m, given, {"tol_pos", "max_iter", "velocity"})
         from .kdl_tree import kdl_tree_nr_jl
 
@@ -159,17 +184,29 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
         tw = None
         if task_weights is not None:
             tw = np.concatenate([task_weight_vector(w) for w in _task_weights(task_weights, tips)])
-        solve = partial(kdl_tree_nr_jl, model, maxiter=100 if iters is None else iters,
-                        eps=1e-6 if tol_p is None else tol_p, lam=float(vel.get("lam", 0.0)),
-                        joint_weights=None if joint_weights is None and not frozen else weights, task_weights=tw)
+        solve = partial(
+            kdl_tree_nr_jl,
+            model,
+            maxiter=100 if iters is None else iters,
+            eps=1e-6 if tol_p is None else tol_p,
+            lam=float(vel.get("lam", 0.0)),
+            joint_weights=None if joint_weights is None and not frozen else weights,
+            task_weights=tw,
+        )
         return _each_target(model, tips, poses, q0, solve)
     if m is IKMethod.LMA:
         _refuse(m, given, {"tol_pos", "max_iter"})
         if joint_weights is not None or frozen:
             raise ModelError("method 'lma' has no joint weights (KDL's ChainIkSolverPos_LMA weighs the task only)")
         L = kdl.LMA_DEFAULT_WEIGHTS if task_weights is None else task_weight_vector(task_weights)
-        return kdl.kdl_lma(model, poses[0], q0, eps=1e-5 if tol_p is None else tol_p,
-                           maxiter=500 if iters is None else iters, weights=L)
+        return kdl.kdl_lma(
+            model,
+            poses[0],
+            q0,
+            eps=1e-5 if tol_p is None else tol_p,
+            maxiter=500 if iters is None else iters,
+            weights=L,
+        )
     _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "velocity"})
     vel = dict(given["velocity"]) if given["velocity"] is not _UNSET else {}
     if joint_weights is not None or frozen:
@@ -201,9 +238,15 @@ def _each_target(model, tips, poses, q0, solve) -> IKResult:
     F = [np.broadcast_to(f, batch + (4, 4)).reshape(-1, 4, 4) for f in frames]
     Q0 = np.broadcast_to(q0, batch + (model.nq,)).reshape(-1, model.nq)
     results = [solve({t: f[b] for t, f in zip(tips, F)}, Q0[b]) for b in range(len(Q0))]
-    return IKResult.build(np.array([r.q for r in results]).reshape(-1, model.nq), [r.success for r in results],
-                          [r.pos_error for r in results], [r.rot_error for r in results],
-                          [r.iterations for r in results], [r.reason for r in results], batch)
+    return IKResult.build(
+        np.array([r.q for r in results]).reshape(-1, model.nq),
+        [r.success for r in results],
+        [r.pos_error for r in results],
+        [r.rot_error for r in results],
+        [r.iterations for r in results],
+        [r.reason for r in results],
+        batch,
+    )
 
 
 def _refuse_frozen(model, tips, poses, q0, tol_p: float, tol_r: float) -> None:
@@ -214,13 +257,27 @@ def _refuse_frozen(model, tips, poses, q0, tol_p: float, tol_r: float) -> None:
     for t, p in zip(tips, poses):
         pos, rot = pose_errors(fk(model, q0, t), p)
         if np.any(pos > tol_p) or np.any(rot > tol_r):
-            raise ModelError(f"the joint weights are all zero: no joint may move, and the target of {t!r} is not "
-                             "met at q0")
+            raise ModelError(
+                f"the joint weights are all zero: no joint may move, and the target of {t!r} is not met at q0"
+            )
 
 
-def ik_velocity(model, q, twist, *, lam: float = 0.0, joint_weights=None, task_weights=None,
-                method: VelocityMethod | str = VelocityMethod.WDLS, tip: str | None = None, q_preferred=None,
-                null_weights=None, null_gain: float = 1.0, eps: float = 1e-5, return_info: bool = False):
+def ik_velocity(
+    model,
+    q,
+    twist,
+    *,
+    lam: float = 0.0,
+    joint_weights=None,
+    task_weights=None,
+    method: VelocityMethod | str = VelocityMethod.WDLS,
+    tip: str | None = None,
+    q_preferred=None,
+    null_weights=None,
+    null_gain: float = 1.0,
+    eps: float = 1e-5,
+    return_info: bool = False,
+):
     """Joint velocities (..., nq) [rad/s] that give ``tip`` the twist (..., 6) at ``q`` (..., nq).
 
     The twist (vx, vy, vz, wx, wy, wz) [m/s, rad/s] is in the model's base frame with the tip as
@@ -240,6 +297,17 @@ def ik_velocity(model, q, twist, *, lam: float = 0.0, joint_weights=None, task_w
     J = jacobian(model, q, tip)
     if np.shape(q)[-1:] != (model.nq,):
         raise ShapeError(f"q must have shape (..., {model.nq}), got {np.shape(q)}")
-    return solve_velocity(J, twist, lam=lam, joint_weights=joint_weights, task_weights=task_weights,
-                          method=m.value, q=q, q_preferred=q_preferred, null_weights=null_weights,
-                          null_gain=null_gain, eps=eps, return_info=return_info)
+    return solve_velocity(
+        J,
+        twist,
+        lam=lam,
+        joint_weights=joint_weights,
+        task_weights=task_weights,
+        method=m.value,
+        q=q,
+        q_preferred=q_preferred,
+        null_weights=null_weights,
+        null_gain=null_gain,
+        eps=eps,
+        return_info=return_info,
+    )

@@ -66,22 +66,32 @@ from .velocity import solve_velocity
 from .views import chain_view
 
 __all__ = [
-    "kdl_nr", "kdl_nr_jl", "kdl_lma", "kdl_diff", "kdl_rot",
-    "E_DEGRADED", "E_NOERROR", "E_MAX_ITERATIONS_EXCEEDED", "E_IKSOLVER_FAILED",
-    "E_GRADIENT_JOINTS_TOO_SMALL", "E_INCREMENT_JOINTS_TOO_SMALL", "KDL_EPSILON", "LMA_DEFAULT_WEIGHTS",
+    "kdl_nr",
+    "kdl_nr_jl",
+    "kdl_lma",
+    "kdl_diff",
+    "kdl_rot",
+    "E_DEGRADED",
+    "E_NOERROR",
+    "E_MAX_ITERATIONS_EXCEEDED",
+    "E_IKSOLVER_FAILED",
+    "E_GRADIENT_JOINTS_TOO_SMALL",
+    "E_INCREMENT_JOINTS_TOO_SMALL",
+    "KDL_EPSILON",
+    "LMA_DEFAULT_WEIGHTS",
 ]
 
 # KDL 1.5's return codes (SolverI and the solvers' own).
-E_DEGRADED = 1                       #: NR: converged (or not) with a singular velocity solve on the way
+E_DEGRADED = 1  #: NR: converged (or not) with a singular velocity solve on the way
 E_NOERROR = 0
 E_MAX_ITERATIONS_EXCEEDED = -5
-E_IKSOLVER_FAILED = -100             #: NR / NR_JL: the velocity solver failed (never happens here)
-E_GRADIENT_JOINTS_TOO_SMALL = -100   #: LMA
+E_IKSOLVER_FAILED = -100  #: NR / NR_JL: the velocity solver failed (never happens here)
+E_GRADIENT_JOINTS_TOO_SMALL = -100  #: LMA
 E_INCREMENT_JOINTS_TOO_SMALL = -101  #: LMA
-KDL_EPSILON = 1e-6                   #: KDL::epsilon, the margin of Rotation::GetRot
+KDL_EPSILON = 1e-6  #: KDL::epsilon, the margin of Rotation::GetRot
 #: KDL's ``ChainIkSolverPos_LMA(chain)`` default: L = (1, 1, 1, 0.01, 0.01, 0.01)
 LMA_DEFAULT_WEIGHTS = (1.0, 1.0, 1.0, 0.01, 0.01, 0.01)
-_DIVERGED = -1000                    # ours: a non-finite q (KDL would carry NaN on)
+_DIVERGED = -1000  # ours: a non-finite q (KDL would carry NaN on)
 
 
 # --- KDL's diff, operation by operation -------------------------------------------------------
@@ -103,8 +113,12 @@ def _getrot(d, eps: float = KDL_EPSILON) -> tuple[float, float, float]:
     """KDL 1.5's ``Rotation::GetRot`` on the row-major 9 entries ``d``: axis times angle [rad]."""
     e2 = eps * 10
     if abs(d[1] - d[3]) < eps and abs(d[2] - d[6]) < eps and abs(d[5] - d[7]) < eps:
-        if (abs(d[1] + d[3]) < e2 and abs(d[2] + d[6]) < e2 and abs(d[5] + d[7]) < e2
-                and abs(d[0] + d[4] + d[8] - 3) < e2):
+        if (
+            abs(d[1] + d[3]) < e2
+            and abs(d[2] + d[6]) < e2
+            and abs(d[5] + d[7]) < e2
+            and abs(d[0] + d[4] + d[8] - 3) < e2
+        ):
             return (0.0, 0.0, 0.0)  # KDL: identity, angle 0 (axis z, times 0)
         xx, yy, zz = (d[0] + 1) / 2, (d[4] + 1) / 2, (d[8] + 1) / 2
         xy, xz, yz = (d[1] + d[3]) / 4, (d[2] + d[6]) / 4, (d[5] + d[7]) / 4
@@ -132,17 +146,26 @@ def _diff_rows(A, B) -> list[float]:
     a = [A[0][0], A[0][1], A[0][2], A[1][0], A[1][1], A[1][2], A[2][0], A[2][1], A[2][2]]
     b = [B[0][0], B[0][1], B[0][2], B[1][0], B[1][1], B[1][2], B[2][0], B[2][1], B[2][2]]
     # R_b1_b2 = R1.Inverse() * R2, KDL's operator* on the transposed R1
-    r = [a[0] * b[0] + a[3] * b[3] + a[6] * b[6], a[0] * b[1] + a[3] * b[4] + a[6] * b[7],
-         a[0] * b[2] + a[3] * b[5] + a[6] * b[8],
-         a[1] * b[0] + a[4] * b[3] + a[7] * b[6], a[1] * b[1] + a[4] * b[4] + a[7] * b[7],
-         a[1] * b[2] + a[4] * b[5] + a[7] * b[8],
-         a[2] * b[0] + a[5] * b[3] + a[8] * b[6], a[2] * b[1] + a[5] * b[4] + a[8] * b[7],
-         a[2] * b[2] + a[5] * b[5] + a[8] * b[8]]
+    r = [
+        a[0] * b[0] + a[3] * b[3] + a[6] * b[6],
+        a[0] * b[1] + a[3] * b[4] + a[6] * b[7],
+        a[0] * b[2] + a[3] * b[5] + a[6] * b[8],
+        a[1] * b[0] + a[4] * b[3] + a[7] * b[6],
+        a[1] * b[1] + a[4] * b[4] + a[7] * b[7],
+        a[1] * b[2] + a[4] * b[5] + a[7] * b[8],
+        a[2] * b[0] + a[5] * b[3] + a[8] * b[6],
+        a[2] * b[1] + a[5] * b[4] + a[8] * b[7],
+        a[2] * b[2] + a[5] * b[5] + a[8] * b[8],
+    ]
     w = _getrot(r)
-    return [B[0][3] - A[0][3], B[1][3] - A[1][3], B[2][3] - A[2][3],
-            a[0] * w[0] + a[1] * w[1] + a[2] * w[2],
-            a[3] * w[0] + a[4] * w[1] + a[5] * w[2],
-            a[6] * w[0] + a[7] * w[1] + a[8] * w[2]]
+    return [
+        B[0][3] - A[0][3],
+        B[1][3] - A[1][3],
+        B[2][3] - A[2][3],
+        a[0] * w[0] + a[1] * w[1] + a[2] * w[2],
+        a[3] * w[0] + a[4] * w[1] + a[5] * w[2],
+        a[6] * w[0] + a[7] * w[1] + a[8] * w[2],
+    ]
 
 
 def kdl_rot(R) -> np.ndarray:
@@ -271,7 +294,16 @@ def _nr_one(chain, target, q0, maxiter, eps, opts):
     return q, (E_DEGRADED if degraded else E_MAX_ITERATIONS_EXCEEDED), maxiter, False
 
 
-def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float | tuple[float, float] = 1e-6, velocity=None, return_code: bool = False):
+def kdl_nr(
+    chain,
+    target,
+    q0,
+    *,
+    maxiter: int = 100,
+    eps: float | tuple[float, float] = 1e-6,
+    velocity=None,
+    return_code: bool = False,
+):
     """KDL 1.5's ``ChainIkSolverPos_NR::CartToJnt``: Newton-Raphson without joint limits.
 
     Each iteration (``numiter = 1 .. maxiter``): ``dt = diff(fk(q), target)``;
@@ -306,8 +338,9 @@ def kdl_nr(chain, target, q0, *, maxiter: int = 100, eps: float | tuple[float, f
         codes.append(code)
         iters.append(it)
         success.append(conv)
-        reasons.append(IKReason.CONVERGED if conv else
-                       IKReason.DIVERGED if code == _DIVERGED else IKReason.MAX_ITERATIONS)
+        reasons.append(
+            IKReason.CONVERGED if conv else IKReason.DIVERGED if code == _DIVERGED else IKReason.MAX_ITERATIONS
+        )
     return _result(chain, targets, qs, codes, iters, success, reasons, batch, return_code)
 
 
@@ -337,18 +370,27 @@ def _nr_jl_one(chain, target, q0, lo, up, maxiter, eps, opts):
             converged = True
             break
         dq = solve_velocity(J, dt, q=q, **opts)
-        q_new = q + dq                              # KDL: Add(q_out, delta_q, q_out)
+        q_new = q + dq  # KDL: Add(q_out, delta_q, q_out)
         if not np.all(np.isfinite(q_new)):
             return q, _DIVERGED, i + 1, False
-        q_new = np.where(q_new < lo, lo, q_new)     # KDL: if (q_out(j) < q_min(j)) q_out(j) = q_min(j)
-        q = np.where(q_new > up, up, q_new)         # KDL: if (q_out(j) > q_max(j)) q_out(j) = q_max(j)
+        q_new = np.where(q_new < lo, lo, q_new)  # KDL: if (q_out(j) < q_min(j)) q_out(j) = q_min(j)
+        q = np.where(q_new > up, up, q_new)  # KDL: if (q_out(j) > q_max(j)) q_out(j) = q_max(j)
         i += 1
     return q, (E_NOERROR if converged else E_MAX_ITERATIONS_EXCEEDED), i, converged
 
 
-def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100,
-              eps: float | tuple[float, float] = 1e-6, velocity=None,
-              return_code: bool = False):
+def kdl_nr_jl(
+    chain,
+    target,
+    q0,
+    *,
+    lower=None,
+    upper=None,
+    maxiter: int = 100,
+    eps: float | tuple[float, float] = 1e-6,
+    velocity=None,
+    return_code: bool = False,
+):
     """KDL 1.5's ``ChainIkSolverPos_NR_JL::CartToJnt``: Newton-Raphson with clamping to joint limits.
 
     ``for i in 0 .. maxiter-1``: ``dt = diff(fk(q), target)``; break if every
@@ -392,8 +434,9 @@ def kdl_nr_jl(chain, target, q0, *, lower=None, upper=None, maxiter: int = 100,
         codes.append(code)
         iters.append(it)
         success.append(conv and bool(np.all((q >= lo) & (q <= up))))
-        reasons.append(IKReason.CONVERGED if conv else
-                       IKReason.DIVERGED if code == _DIVERGED else IKReason.MAX_ITERATIONS)
+        reasons.append(
+            IKReason.CONVERGED if conv else IKReason.DIVERGED if code == _DIVERGED else IKReason.MAX_ITERATIONS
+        )
     return _result(chain, targets, qs, codes, iters, success, reasons, batch, return_code)
 
 
@@ -408,10 +451,10 @@ def _lma_one(chain, target, q0, L, eps, maxiter, eps_joints):
         return q, E_NOERROR, 0, True
     J = chain.jacobian(q)
     jac = L[:, None] * J
-    lam = 10.0       # tau
+    lam = 10.0  # tau
     v = 2.0
     for i in range(maxiter):
-        U, s, Vt = np.linalg.svd(jac, full_matrices=False)   # Eigen::JacobiSVD, thin U and V
+        U, s, Vt = np.linalg.svd(jac, full_matrices=False)  # Eigen::JacobiSVD, thin U and V
         f = s / (s * s + lam)
         diffq = Vt.T @ (f * (U.T @ dp))
         grad = jac.T @ dp
@@ -443,8 +486,17 @@ def _lma_one(chain, target, q0, L, eps, maxiter, eps_joints):
     return q, E_MAX_ITERATIONS_EXCEEDED, maxiter, False
 
 
-def kdl_lma(chain, target, q0, *, eps: float = 1e-5, maxiter: int = 500, eps_joints: float = 1e-15,
-            weights=LMA_DEFAULT_WEIGHTS, return_code: bool = False):
+def kdl_lma(
+    chain,
+    target,
+    q0,
+    *,
+    eps: float = 1e-5,
+    maxiter: int = 500,
+    eps_joints: float = 1e-15,
+    weights=LMA_DEFAULT_WEIGHTS,
+    return_code: bool = False,
+):
     """KDL 1.5's ``ChainIkSolverPos_LMA::CartToJnt``: Levenberg-Marquardt on a weighted pose error.
 
     ``e = L * diff(fk(q), target)`` (6,), ``Jl = L * J`` (rows scaled). If
@@ -496,7 +548,13 @@ def kdl_lma(chain, target, q0, *, eps: float = 1e-5, maxiter: int = 500, eps_joi
         codes.append(code)
         iters.append(it)
         success.append(conv)
-        reasons.append(IKReason.CONVERGED if conv else
-                       IKReason.MAX_ITERATIONS if code == E_MAX_ITERATIONS_EXCEEDED else
-                       IKReason.DIVERGED if code == _DIVERGED else IKReason.STALLED)
+        reasons.append(
+            IKReason.CONVERGED
+            if conv
+            else IKReason.MAX_ITERATIONS
+            if code == E_MAX_ITERATIONS_EXCEEDED
+            else IKReason.DIVERGED
+            if code == _DIVERGED
+            else IKReason.STALLED
+        )
     return _result(chain, targets, qs, codes, iters, success, reasons, batch, return_code)

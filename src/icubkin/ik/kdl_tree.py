@@ -56,8 +56,19 @@ def tree_wdls_step(J: np.ndarray, t: np.ndarray, Wq: np.ndarray, Wy: np.ndarray,
     return dq, float(np.linalg.norm(Wy_t))
 
 
-def kdl_tree_nr_jl(tree, targets: Mapping, q0=None, *, lower=None, upper=None, maxiter: int = 100,
-                   eps: float = 1e-6, lam: float = 0.0, joint_weights=None, task_weights=None) -> IKResult:
+def kdl_tree_nr_jl(
+    tree,
+    targets: Mapping,
+    q0=None,
+    *,
+    lower=None,
+    upper=None,
+    maxiter: int = 100,
+    eps: float = 1e-6,
+    lam: float = 0.0,
+    joint_weights=None,
+    task_weights=None,
+) -> IKResult:
     """Several tips of ``tree`` on their targets with KDL's ``TreeIkSolverPos_NR_JL``.
 
     Args:
@@ -112,5 +123,12 @@ def kdl_tree_nr_jl(tree, targets: Mapping, q0=None, *, lower=None, upper=None, m
         q = np.nan_to_num(q)
     errs = [pose_errors(tree.fk(q, tip), g) for tip, g in zip(tips, goals)]
     reason = IKReason.CONVERGED if converged else (IKReason.MAX_ITERATIONS if finite else IKReason.DIVERGED)
-    return IKResult.build(q[None], [converged], [max(e[0] for e in errs)], [max(e[1] for e in errs)],
-                          [k - 1 if converged else k], [reason], ())
+    return IKResult.build(
+        q[None],
+        [converged],
+        [max(e[0] for e in errs)],
+        [max(e[1] for e in errs)],
+        [k - 1 if converged else k],
+        [reason],
+        (),
+    )

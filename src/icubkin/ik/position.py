@@ -23,8 +23,11 @@ from .result import IKReason, IKResult, pose_errors
 
 __all__ = ["solve_default"]
 
-_STATUS = {kernel.CONVERGED: IKReason.CONVERGED, kernel.MAX_ITERATIONS: IKReason.MAX_ITERATIONS,
-           kernel.STALLED: IKReason.STALLED}
+_STATUS = {
+    kernel.CONVERGED: IKReason.CONVERGED,
+    kernel.MAX_ITERATIONS: IKReason.MAX_ITERATIONS,
+    kernel.STALLED: IKReason.STALLED,
+}
 _SEED_MIX = np.uint64(0x100000001B3)
 
 
@@ -83,9 +86,20 @@ def _start(model: Model, q0, batch: tuple[int, ...], B: int, weights: np.ndarray
     return np.ascontiguousarray(Q0)
 
 
-def solve_default(model: Model, tips: tuple[str, ...], targets: Sequence, q0, task_weights: Sequence[np.ndarray],
-                  joint_weights: np.ndarray, *, tol_pos: float, tol_rot: float, max_iter: int, seed: int,
-                  data: Data | None = None) -> IKResult:
+def solve_default(
+    model: Model,
+    tips: tuple[str, ...],
+    targets: Sequence,
+    q0,
+    task_weights: Sequence[np.ndarray],
+    joint_weights: np.ndarray,
+    *,
+    tol_pos: float,
+    tol_rot: float,
+    max_iter: int,
+    seed: int,
+    data: Data | None = None,
+) -> IKResult:
     """Solve for several tips of one model at once.
 
     Args:
@@ -116,11 +130,29 @@ def solve_default(model: Model, tips: tuple[str, ...], targets: Sequence, q0, ta
         Q = np.empty((1, n)) if data is None else data.for_model(model).q[None]
         errs = np.empty((1, k, 2))
         work = np.empty(kernel.work_size(n, k)) if data is None else data.work(kernel.work_size(n, k))
-        st, it = kernel.solve_one(ints, geo, starts, T[0], tw, s, lo, up, Q0[0], tol_pos, tol_rot,
-                                  max_iter, attempt_iter, np.uint64(seed) * _SEED_MIX, Q[0], errs[0], work)
+        st, it = kernel.solve_one(
+            ints,
+            geo,
+            starts,
+            T[0],
+            tw,
+            s,
+            lo,
+            up,
+            Q0[0],
+            tol_pos,
+            tol_rot,
+            max_iter,
+            attempt_iter,
+            np.uint64(seed) * _SEED_MIX,
+            Q[0],
+            errs[0],
+            work,
+        )
         if batch == () and st == kernel.CONVERGED:  # the common answer, built without the batch machinery
-            return IKResult(Q[0], True, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it),
-                            IKReason.CONVERGED.value)
+            return IKResult(
+                Q[0], True, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it), IKReason.CONVERGED.value
+            )
         status, iters = np.array([st], dtype=np.int64), np.array([it], dtype=np.int64)
     else:
         Q = np.empty((B, n))
@@ -130,8 +162,26 @@ def solve_default(model: Model, tips: tuple[str, ...], targets: Sequence, q0, ta
         if B:
             seeds = np.uint64(seed) * _SEED_MIX + np.arange(B, dtype=np.uint64)
             prepare_parallel()
-            kernel.solve_batch(ints, geo, starts, T, tw, s, lo, up, Q0, tol_pos, tol_rot, max_iter, attempt_iter,
-                               seeds, Q, errs, status, iters)
+            kernel.solve_batch(
+                ints,
+                geo,
+                starts,
+                T,
+                tw,
+                s,
+                lo,
+                up,
+                Q0,
+                tol_pos,
+                tol_rot,
+                max_iter,
+                attempt_iter,
+                seeds,
+                Q,
+                errs,
+                status,
+                iters,
+            )
     success = status == kernel.CONVERGED
     reasons = np.array([_STATUS[int(v)] for v in status], dtype=object)
     # An honest reason for a failure: a target farther than the tip can ever be.
@@ -155,10 +205,13 @@ def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, ba
         pos, rot = np.maximum(pos, p), np.maximum(rot, r)
     met = (pos <= tol_pos) & (rot <= tol_rot)
     if not met.all():
-        raise ModelError("the joint weights are all zero (or every joint that moves a tip is frozen): no joint may "
-                         f"move, and {int((~met).sum())} of {len(met)} targets are not met at q0")
-    return IKResult.build(Q0, met, pos, rot, np.zeros(len(Q0), dtype=np.int64),
-                          [IKReason.CONVERGED.value] * len(Q0), batch)
+        raise ModelError(
+            "the joint weights are all zero (or every joint that moves a tip is frozen): no joint may "
+            f"move, and {int((~met).sum())} of {len(met)} targets are not met at q0"
+        )
+    return IKResult.build(
+        Q0, met, pos, rot, np.zeros(len(Q0), dtype=np.int64), [IKReason.CONVERGED.value] * len(Q0), batch
+    )
 
 
 def weighted_errors(T, target, task_weights) -> tuple[np.ndarray, np.ndarray]:

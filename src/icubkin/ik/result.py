@@ -52,8 +52,13 @@ class IKResult:
     def build(cls, q, success, pos_error, rot_error, iterations, reason, batch: tuple[int, ...]) -> IKResult:
         """Reshape flat (B, ...) arrays to ``batch``; scalars when ``batch == ()``."""
         q = np.asarray(q, dtype=np.float64).reshape(batch + (np.shape(q)[-1],))
-        fields = [np.asarray(success, bool), np.asarray(pos_error, float), np.asarray(rot_error, float),
-                  np.asarray(iterations, np.int64), np.asarray([IKReason(r).value for r in np.asarray(reason, dtype=object).ravel()], object)]
+        fields = [
+            np.asarray(success, bool),
+            np.asarray(pos_error, float),
+            np.asarray(rot_error, float),
+            np.asarray(iterations, np.int64),
+            np.asarray([IKReason(r).value for r in np.asarray(reason, dtype=object).ravel()], object),
+        ]
         fields = [f.reshape(batch) for f in fields]
         if batch == ():
             fields = [f.item() for f in fields]
@@ -62,8 +67,10 @@ class IKResult:
 
     def __repr__(self) -> str:
         if np.ndim(self.success) == 0:
-            return (f"IKResult(success={self.success}, pos_error={self.pos_error:.3g} m, "
-                    f"rot_error={self.rot_error:.3g} rad, iterations={self.iterations}, reason={self.reason!r})")
+            return (
+                f"IKResult(success={self.success}, pos_error={self.pos_error:.3g} m, "
+                f"rot_error={self.rot_error:.3g} rad, iterations={self.iterations}, reason={self.reason!r})"
+            )
         rate = float(np.mean(self.success)) if np.size(self.success) else float("nan")
         return f"IKResult(batch {np.shape(self.success)}, success rate {rate:.4f})"
 
@@ -76,8 +83,10 @@ def pose_errors(T, target) -> tuple[np.ndarray, np.ndarray]:
     Rrel = np.swapaxes(T[..., :3, :3], -1, -2) @ target[..., :3, :3]
     c = np.clip((np.trace(Rrel, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     # arccos loses precision near 0: use the norm of the skew part there
-    skew = np.stack([Rrel[..., 2, 1] - Rrel[..., 1, 2], Rrel[..., 0, 2] - Rrel[..., 2, 0],
-                     Rrel[..., 1, 0] - Rrel[..., 0, 1]], axis=-1)
+    skew = np.stack(
+        [Rrel[..., 2, 1] - Rrel[..., 1, 2], Rrel[..., 0, 2] - Rrel[..., 2, 0], Rrel[..., 1, 0] - Rrel[..., 0, 1]],
+        axis=-1,
+    )
     s = np.linalg.norm(skew, axis=-1) / 2.0
     rot = np.arctan2(s, c)
     return pos, rot

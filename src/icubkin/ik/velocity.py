@@ -150,8 +150,10 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
     if w is None:
         return np.eye(size)
     if isinstance(w, Mapping):
-        raise ModelError(f"{what} as {{joint name: weight}} needs the joint names: pass a model to "
-                         f"icubkin.ik.ik_velocity (or chain.ik_velocity), or give {size} values")
+        raise ModelError(
+            f"{what} as {{joint name: weight}} needs the joint names: pass a model to "
+            f"icubkin.ik.ik_velocity (or chain.ik_velocity), or give {size} values"
+        )
     W = real_array(w, what)
     if W.shape == (size,):
         _finite(W, what)
@@ -180,9 +182,21 @@ def _null_vector(v, n: int, what: str, nonneg: bool = False) -> np.ndarray:
 
 
 # --- the solver ---------------------------------------------------------------------------------
-def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weights=None, method: str = "wdls",
-                   q=None, q_preferred=None, null_weights=None, null_gain: float = 1.0, eps: float = 1e-5,
-                   return_info: bool = False):
+def solve_velocity(
+    J,
+    twist,
+    *,
+    lam: float = 0.0,
+    joint_weights=None,
+    task_weights=None,
+    method: str = "wdls",
+    q=None,
+    q_preferred=None,
+    null_weights=None,
+    null_gain: float = 1.0,
+    eps: float = 1e-5,
+    return_info: bool = False,
+):
     """Joint velocities (..., n) for tip twists (..., 6), given the Jacobians (..., 6, n).
 
     Args:
@@ -250,10 +264,10 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
         f = s
         Vt = np.zeros(batch + (0, 0))
     else:
-        Jw = Wx @ (J @ Wq)                       # KDL: weight_ts * (jac * weight_js)
-        U, s, Vt = np.linalg.svd(Jw, full_matrices=False)   # U (..., 6, k), s (..., k), Vt (..., k, n)
-        b = np.einsum("...ji,...j->...i", Wx @ U, v)        # KDL: sum_j (weight_ts U)(j, i) v(j)
-        zero = s <= (max(6, n) * np.finfo(np.float64).eps) * s[..., :1]   # rounding-level singular values
+        Jw = Wx @ (J @ Wq)  # KDL: weight_ts * (jac * weight_js)
+        U, s, Vt = np.linalg.svd(Jw, full_matrices=False)  # U (..., 6, k), s (..., k), Vt (..., k, n)
+        b = np.einsum("...ji,...j->...i", Wx @ U, v)  # KDL: sum_j (weight_ts U)(j, i) v(j)
+        zero = s <= (max(6, n) * np.finfo(np.float64).eps) * s[..., :1]  # rounding-level singular values
         sigma_min = s[..., 5] if n >= 6 else np.zeros(batch)
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, s))
@@ -271,7 +285,7 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
                 ls = np.full(batch, lam)
                 den = s * s + lam * lam
                 f = np.where(zero | (den <= 0), 0.0, s / np.where(den > 0, den, 1.0))
-        qdot = np.einsum("ij,...kj,...k->...i", Wq, Vt, f * b)   # KDL: (weight_js V) tmp
+        qdot = np.einsum("ij,...kj,...k->...i", Wq, Vt, f * b)  # KDL: (weight_js V) tmp
         if q_preferred is not None:
             qdot = qdot + _null_space_term(Vt, s, eps, Wq, q, qp, wn, null_gain, batch, n)
     if not np.all(np.isfinite(qdot)):  # cannot happen with finite inputs short of overflow; never return NaN
@@ -279,8 +293,13 @@ def solve_velocity(J, twist, *, lam: float = 0.0, joint_weights=None, task_weigh
     if not return_info:
         return qdot
     nz = np.count_nonzero(s < eps, axis=-1) + max(n - 6, 0)
-    info = VelocityInfo(s, np.asarray(sigma_min, float), np.asarray(ls, float), np.asarray(nz),
-                        (nz > n - 6) if n >= 6 else np.zeros(batch, bool))
+    info = VelocityInfo(
+        s,
+        np.asarray(sigma_min, float),
+        np.asarray(ls, float),
+        np.asarray(nz),
+        (nz > n - 6) if n >= 6 else np.zeros(batch, bool),
+    )
     return qdot, info
 
 
@@ -292,7 +311,7 @@ def _null_space_term(Vt, s, eps, Wq, q, qp, wn, alpha, batch, n):
     A = np.sum(w * w * d * d, axis=-1)
     active = A > _NULL_A_MIN
     y = w * d / np.where(active, A, 1.0)[..., None]
-    keep = (s >= eps).astype(np.float64)           # KDL: Sinv(i) * S(i) = 1 where 1/S(i) is kept
+    keep = (s >= eps).astype(np.float64)  # KDL: Sinv(i) * S(i) = 1 where 1/S(i) is kept
     Py = np.einsum("...kj,...k,...kl,...l->...j", Vt, keep, Vt, y)
     step = (-2.0 * alpha * g)[..., None] * (y - Py)
     step = np.einsum("ij,...j->...i", Wq, step)

@@ -80,8 +80,9 @@ def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[st
     else:
         w = np.array(real_array(joint_weights, "joint_weights"), dtype=np.float64)
         if w.shape != (n,):
-            raise ShapeError(f"joint_weights must have {n} values ({', '.join(names)}) or be a dict of them, "
-                             f"got shape {w.shape}")
+            raise ShapeError(
+                f"joint_weights must have {n} values ({', '.join(names)}) or be a dict of them, got shape {w.shape}"
+            )
     index = {nm: i for i, nm in enumerate(names)}
     for nm in frozen:
         if nm not in index:

@@ -45,7 +45,7 @@ import math
 import os
 import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -58,8 +58,17 @@ from ..model.tree import FLOATING_BASE_JOINTS, Tree
 from .urdf_types import AXIS_SUFFIX, UrdfModel, matrix_rpy
 
 __all__ = [
-    "UrdfError", "Coupling", "CoupledTree", "UrdfModel", "Geometry",
-    "load_urdf", "read_urdf", "save_urdf", "urdf_string", "MAX_BYTES", "AXIS_SUFFIX",
+    "UrdfError",
+    "Coupling",
+    "CoupledTree",
+    "UrdfModel",
+    "Geometry",
+    "load_urdf",
+    "read_urdf",
+    "save_urdf",
+    "urdf_string",
+    "MAX_BYTES",
+    "AXIS_SUFFIX",
 ]
 
 #: Files (and strings) above this size are refused before parsing [bytes].
@@ -102,8 +111,10 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
             raise UrdfError("the URDF source is empty: give a file path, the XML text or bytes")
     elif isinstance(source, str) and source.lstrip("\ufeff \t\r\n").startswith("<"):
         if len(source) > max_bytes:
-            raise UrdfError(f"<URDF string>: {len(source)} characters is above the limit of {max_bytes} "
-                            f"(max_bytes); refusing to parse it")
+            raise UrdfError(
+                f"<URDF string>: {len(source)} characters is above the limit of {max_bytes} "
+                f"(max_bytes); refusing to parse it"
+            )
         return source.encode("utf-8"), "<URDF string>"
     elif isinstance(source, (str, os.PathLike)):
         if not os.fspath(source).strip():
@@ -119,15 +130,17 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
         if not path.is_file():
             raise UrdfError(f"{where} is not a file")
         if size > max_bytes:
-            raise UrdfError(f"{where}: {size} bytes is above the limit of {max_bytes} bytes (max_bytes); "
-                            f"refusing to parse it")
+            raise UrdfError(
+                f"{where}: {size} bytes is above the limit of {max_bytes} bytes (max_bytes); refusing to parse it"
+            )
         with open(path, "rb") as fh:
             data = fh.read(max_bytes + 1)
     else:
         raise UrdfError(f"a URDF source is a path, XML text or bytes, got {type(source).__name__}")
     if len(data) > max_bytes:
-        raise UrdfError(f"{where}: {len(data)} bytes is above the limit of {max_bytes} bytes (max_bytes); "
-                        f"refusing to parse it")
+        raise UrdfError(
+            f"{where}: {len(data)} bytes is above the limit of {max_bytes} bytes (max_bytes); refusing to parse it"
+        )
     return data, where
 
 
@@ -142,8 +155,10 @@ def _parse_xml(data: bytes, where: str):
     try:
         return SafeET.fromstring(data, forbid_dtd=False, forbid_entities=True, forbid_external=True)
     except DefusedXmlException as exc:
-        raise UrdfError(f"{where}: refused: {exc} (URDF needs no entities, DTDs or external references; "
-                        f"the file may be an entity-expansion attack)") from None
+        raise UrdfError(
+            f"{where}: refused: {exc} (URDF needs no entities, DTDs or external references; "
+            f"the file may be an entity-expansion attack)"
+        ) from None
     except ET.ParseError as exc:
         raise UrdfError(f"{where}: not well-formed XML: {exc}") from None
 
@@ -173,11 +188,13 @@ def _numbers(text, n: int, what: str) -> tuple[float, ...]:
 def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
     """``Rz(y) Ry(p) Rx(r)``: URDF's fixed-axis roll, pitch, yaw."""
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 _matrix_rpy = matrix_rpy
@@ -239,8 +256,9 @@ class _J:
     index: int
 
 
-def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: int = MAX_BYTES,
-              merge_axis_links: bool = True) -> UrdfModel:
+def read_urdf(
+    source, *, geometry: bool = False, mimic: bool = True, max_bytes: int = MAX_BYTES, merge_axis_links: bool = True
+) -> UrdfModel:
     """Read a URDF into a tree, its mimic coupling and (optionally) its geometry.
 
     Args:
@@ -288,8 +306,9 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
         names_seen.add(jname)
         jtype = el.get("type")
         if jtype not in ("revolute", "continuous", "prismatic", "fixed", "floating", "planar"):
-            raise UrdfError(f"{where}: {what} has type {jtype!r}; expected revolute, continuous, prismatic, "
-                            f"fixed or floating")
+            raise UrdfError(
+                f"{where}: {what} has type {jtype!r}; expected revolute, continuous, prismatic, fixed or floating"
+            )
         if jtype == "planar":
             raise UrdfError(f"{where}: {what} is planar; icubkin trees have no planar joints")
         ends = {}
@@ -299,8 +318,9 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
             if not lname:
                 raise UrdfError(f"{where}: {what} has no <{end} link=...>")
             if lname not in links:
-                raise UrdfError(f"{where}: {what} names {end} link {lname!r}, which is not declared"
-                                + did_you_mean(lname, links))
+                raise UrdfError(
+                    f"{where}: {what} names {end} link {lname!r}, which is not declared" + did_you_mean(lname, links)
+                )
             ends[end] = lname
         T = _origin(el, what)
         axis = np.array([1.0, 0.0, 0.0])
@@ -323,8 +343,11 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
             master = m_el.get("joint")
             if not master:
                 raise UrdfError(f"{where}: {what} has a <mimic> without joint=")
-            mimics[jname] = (master, _attr_number(m_el, "multiplier", 1.0, f"{what}: <mimic>"),
-                            _attr_number(m_el, "offset", 0.0, f"{what}: <mimic>"))
+            mimics[jname] = (
+                master,
+                _attr_number(m_el, "multiplier", 1.0, f"{what}: <mimic>"),
+                _attr_number(m_el, "offset", 0.0, f"{what}: <mimic>"),
+            )
         joints.append(_J(jname, jtype, ends["parent"], ends["child"], T, axis, lo, up, idx))
 
     # --- topology: one root, every other link exactly one parent, no cycles --------------
@@ -332,8 +355,10 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
     children: dict[str, list[_J]] = {n: [] for n in links}
     for j in joints:
         if j.child in parent_joint:
-            raise UrdfError(f"{where}: link {j.child!r} has two parent joints, {parent_joint[j.child].name!r} "
-                            f"and {j.name!r} (a URDF must be a tree)")
+            raise UrdfError(
+                f"{where}: link {j.child!r} has two parent joints, {parent_joint[j.child].name!r} "
+                f"and {j.name!r} (a URDF must be a tree)"
+            )
         parent_joint[j.child] = j
         children[j.parent].append(j)
     roots = [n for n in links if n not in parent_joint]
@@ -341,8 +366,9 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
         raise UrdfError(f"{where}: no root link: the joints form a cycle " + _cycle(next(iter(links)), parent_joint))
     if len(roots) > 1:
         shown = ", ".join(map(repr, roots[:6])) + (", ..." if len(roots) > 6 else "")
-        raise UrdfError(f"{where}: {len(roots)} root links (links no joint hangs from a parent): {shown}; "
-                        f"a URDF has exactly one")
+        raise UrdfError(
+            f"{where}: {len(roots)} root links (links no joint hangs from a parent): {shown}; a URDF has exactly one"
+        )
     root = roots[0]
     order: list[_J] = []
     heap = [(j.index, j.name) for j in children[root]]
@@ -357,8 +383,9 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
     if len(order) != len(joints):
         placed = {j.child for j in order} | {root}
         stray = next(n for n in links if n not in placed)
-        raise UrdfError(f"{where}: links unreachable from the root {root!r}: the joints form a cycle "
-                        + _cycle(stray, parent_joint))
+        raise UrdfError(
+            f"{where}: links unreachable from the root {root!r}: the joints form a cycle " + _cycle(stray, parent_joint)
+        )
 
     # --- floating joint ------------------------------------------------------------------
     floating = [j for j in joints if j.type == "floating"]
@@ -367,11 +394,15 @@ def read_urdf(source, *, geometry: bool = False, mimic: bool = True, max_bytes: 
     if floating:
         f = floating[0]
         if len(floating) > 1 or f.parent != root or len(children[root]) != 1:
-            raise UrdfError(f"{where}: floating joint {f.name!r}: a floating joint must be the only joint of the "
-                            f"root link (the tree's floating base); icubkin has no other floating joints")
+            raise UrdfError(
+                f"{where}: floating joint {f.name!r}: a floating joint must be the only joint of the "
+                f"root link (the tree's floating base); icubkin has no other floating joints"
+            )
         if not np.allclose(f.origin, np.eye(4), rtol=0.0, atol=1e-12):
-            raise UrdfError(f"{where}: floating joint {f.name!r} has a non-identity <origin>; the tree's floating "
-                            f"base starts at its world frame")
+            raise UrdfError(
+                f"{where}: floating joint {f.name!r} has a non-identity <origin>; the tree's floating "
+                f"base starts at its world frame"
+            )
         if f.name in mimics:
             raise UrdfError(f"{where}: floating joint {f.name!r} cannot mimic")
         world, tree_root = root, f.child
@@ -418,7 +449,7 @@ def _cycle(start: str, parent_joint: Mapping[str, _J]) -> str:
         seen.append(n)
         n = parent_joint[n].parent
     if n in seen:
-        loop = seen[seen.index(n):] + [n]
+        loop = seen[seen.index(n) :] + [n]
         return "(" + " <- ".join(map(repr, loop)) + ")"
     return ""
 
@@ -449,8 +480,10 @@ def _make_tree(root: str, floating: bool, segs: Sequence[Segment], parents: Sequ
     reserved = set(FLOATING_BASE_JOINTS) if floating else set()
     for s in segs:
         if s.name in reserved:
-            raise UrdfError(f"{where}: link {s.name!r} clashes with a name the tree reserves "
-                            f"({', '.join(FLOATING_BASE_JOINTS)} with a floating base)")
+            raise UrdfError(
+                f"{where}: link {s.name!r} clashes with a name the tree reserves "
+                f"({', '.join(FLOATING_BASE_JOINTS)} with a floating base)"
+            )
     return Tree.from_segments(zip(segs, parents), root, floating)
 
 

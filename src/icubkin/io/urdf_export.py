@@ -64,7 +64,7 @@ def _shapes_inertia(shapes, density: float):
     for kind, size, T in shapes:
         if kind == "sphere":
             r = size[0]
-            m = density * 4.0 / 3.0 * math.pi * r ** 3
+            m = density * 4.0 / 3.0 * math.pi * r**3
             I = np.eye(3) * 0.4 * m * r * r
         elif kind == "cylinder":
             r, h = size
@@ -87,12 +87,20 @@ def _shapes_inertia(shapes, density: float):
 
 def _exported_segments(tree: Tree) -> list[Segment]:
     segs = list(tree.segments)
-    return segs[len(FLOATING_BASE_JOINTS):] if tree.floating_base else segs
+    return segs[len(FLOATING_BASE_JOINTS) :] if tree.floating_base else segs
 
 
-def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, coupling: Coupling | None = None,
-                bone_radius: float | None = None, density: float = 1000.0,
-                effort: float = 100.0, velocity: float = 10.0) -> str:
+def urdf_string(
+    model,
+    *,
+    name: str = "icubkin_robot",
+    geometry: bool = True,
+    coupling: Coupling | None = None,
+    bone_radius: float | None = None,
+    density: float = 1000.0,
+    effort: float = 100.0,
+    velocity: float = 10.0,
+) -> str:
     """The URDF text of a tree (see :func:`save_urdf`)."""
     if isinstance(model, CoupledTree):
         tree, coupling = model.tree, (model.coupling if coupling is None else coupling)
@@ -132,8 +140,10 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
         P = s.pose(0.0)
         if j.type == JointType.FIXED:
             jn = fixed_joint_name(j.name or f"{s.name}_joint")
-            joints_xml.append(f'  <joint name={_esc(jn)} type="fixed">\n    {_origin_xml(s.f_tip)}\n'
-                              f'    <parent link={_esc(parent)}/>\n    <child link={_esc(s.name)}/>\n  </joint>')
+            joints_xml.append(
+                f'  <joint name={_esc(jn)} type="fixed">\n    {_origin_xml(s.f_tip)}\n'
+                f"    <parent link={_esc(parent)}/>\n    <child link={_esc(s.name)}/>\n  </joint>"
+            )
             child_origins[parent].append(s.f_tip[:3, 3])
             continue
         a = np.asarray(j.axis)
@@ -143,10 +153,15 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
         else:
             kind = "prismatic"
         if kind != "continuous" and not (math.isfinite(lo) and math.isfinite(up)):
-            raise UrdfError(f"joint {j.name!r} has limits [{lo}, {up}]; URDF cannot write an unlimited "
-                            f"{'prismatic joint' if kind == 'prismatic' else 'side of a revolute joint'}")
-        limit = "" if kind == "continuous" else \
-            f'\n    <limit lower="{_f(lo)}" upper="{_f(up)}" effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
+            raise UrdfError(
+                f"joint {j.name!r} has limits [{lo}, {up}]; URDF cannot write an unlimited "
+                f"{'prismatic joint' if kind == 'prismatic' else 'side of a revolute joint'}"
+            )
+        limit = (
+            ""
+            if kind == "continuous"
+            else f'\n    <limit lower="{_f(lo)}" upper="{_f(up)}" effort="{_f(effort)}" velocity="{_f(velocity)}"/>'
+        )
         if j.name in mimic:
             m, k, c = mimic[j.name]
             limit += f'\n    <mimic joint={_esc(m)} multiplier="{_f(k)}" offset="{_f(c)}"/>'
@@ -169,16 +184,20 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
             extra_links.append(child)
             child_origins[child] = []
         axis_u = P[:3, :3].T @ a
-        joints_xml.append(f'  <joint name={_esc(j.name)} type="{kind}">\n    {_origin_xml(J)}\n'
-                          f'    <axis xyz="{" ".join(_f(v) for v in axis_u)}"/>\n'
-                          f'    <parent link={_esc(parent)}/>\n    <child link={_esc(child)}/>{limit}\n  </joint>')
+        joints_xml.append(
+            f'  <joint name={_esc(j.name)} type="{kind}">\n    {_origin_xml(J)}\n'
+            f'    <axis xyz="{" ".join(_f(v) for v in axis_u)}"/>\n'
+            f"    <parent link={_esc(parent)}/>\n    <child link={_esc(child)}/>{limit}\n  </joint>"
+        )
         child_origins[parent].append(J[:3, 3])
         if not on_axis:
             X = np.eye(4)
             X[:3, 3] = P[:3, :3].T @ (P[:3, 3] - np.asarray(j.origin))
             fn = fixed_joint_name(f"{s.name}{AXIS_SUFFIX}_fixed")
-            joints_xml.append(f'  <joint name={_esc(fn)} type="fixed">\n    {_origin_xml(X)}\n'
-                              f'    <parent link={_esc(child)}/>\n    <child link={_esc(s.name)}/>\n  </joint>')
+            joints_xml.append(
+                f'  <joint name={_esc(fn)} type="fixed">\n    {_origin_xml(X)}\n'
+                f"    <parent link={_esc(child)}/>\n    <child link={_esc(s.name)}/>\n  </joint>"
+            )
             child_origins[child].append(X[:3, 3])
 
     # geometry sizes from the robot's scale
@@ -211,31 +230,47 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
                 body.append(f"    <{role}>\n      {_origin_xml(T)}\n      <geometry>{g}</geometry>{mat}\n    </{role}>")
         if with_inertial:
             m, com, I = _shapes_inertia(shapes, density)
-            body.insert(0, f'    <inertial>\n      <origin xyz="{" ".join(_f(v) for v in com)}" rpy="0 0 0"/>\n'
-                           f'      <mass value="{_f(m)}"/>\n'
-                           f'      <inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" '
-                           f'iyy="{_f(I[1, 1])}" iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/>\n    </inertial>')
+            body.insert(
+                0,
+                f'    <inertial>\n      <origin xyz="{" ".join(_f(v) for v in com)}" rpy="0 0 0"/>\n'
+                f'      <mass value="{_f(m)}"/>\n'
+                f'      <inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" '
+                f'iyy="{_f(I[1, 1])}" iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/>\n    </inertial>',
+            )
         return f"  <link name={_esc(lname)}>\n" + "\n".join(body) + "\n  </link>"
 
-    out = ['<?xml version="1.0"?>',
-           "<!-- Written by icubkin (kinematics). Joint origins, axes and limits are the model's. -->"]
+    out = [
+        '<?xml version="1.0"?>',
+        "<!-- Written by icubkin (kinematics). Joint origins, axes and limits are the model's. -->",
+    ]
     if geometry:
-        out.append(f"<!-- Geometry is schematic (spheres at link frames, cylinders of radius {r:.4g} m to the child "
-                   f"joints, boxes on end links). INERTIALS ARE ESTIMATES: uniform density {density:g} kg/m^3 over "
-                   f"those shapes, not the robot's masses. -->")
-    out.append(f"<!-- <limit> effort and velocity are placeholders ({effort:g}, {velocity:g}): icubkin models no "
-               f"dynamics. -->")
+        out.append(
+            f"<!-- Geometry is schematic (spheres at link frames, cylinders of radius {r:.4g} m to the child "
+            f"joints, boxes on end links). INERTIALS ARE ESTIMATES: uniform density {density:g} kg/m^3 over "
+            f"those shapes, not the robot's masses. -->"
+        )
+    out.append(
+        f"<!-- <limit> effort and velocity are placeholders ({effort:g}, {velocity:g}): icubkin models no dynamics. -->"
+    )
     if any(s.name + AXIS_SUFFIX in extra_links for s in segs):
-        out.append(f"<!-- Links ending in '{AXIS_SUFFIX}' carry a joint whose axis misses the frame of the link "
-                   f"after them (DH frames); icubkin folds each pair back into one segment on import. -->")
+        out.append(
+            f"<!-- Links ending in '{AXIS_SUFFIX}' carry a joint whose axis misses the frame of the link "
+            f"after them (DH frames); icubkin folds each pair back into one segment on import. -->"
+        )
     if unexpressed and coupling is not None:
-        out.append("<!-- COUPLING NOT EXPRESSIBLE AS <mimic>: q_full = A q_act + b with actuated coordinates "
-                   + ", ".join(coupling.actuated) + "; rows "
-                   + "; ".join(f"{n} = " + " + ".join(f"{coupling.A[i, k]:g}*{coupling.actuated[k]}"
-                                                       for k in np.flatnonzero(coupling.A[i]))
-                               + (f" + {coupling.b[i]:g}" if coupling.b[i] else "")
-                               for i, n in enumerate(coupling.joints) if n in unexpressed)
-                   + ". These joints are written as independent joints. -->")
+        out.append(
+            "<!-- COUPLING NOT EXPRESSIBLE AS <mimic>: q_full = A q_act + b with actuated coordinates "
+            + ", ".join(coupling.actuated)
+            + "; rows "
+            + "; ".join(
+                f"{n} = "
+                + " + ".join(f"{coupling.A[i, k]:g}*{coupling.actuated[k]}" for k in np.flatnonzero(coupling.A[i]))
+                + (f" + {coupling.b[i]:g}" if coupling.b[i] else "")
+                for i, n in enumerate(coupling.joints)
+                if n in unexpressed
+            )
+            + ". These joints are written as independent joints. -->"
+        )
     if tree.floating_base:
         out.append("<!-- The tree has a floating base: link 'world' and a floating joint. -->")
     out.append(f"<robot name={_esc(name)}>")
@@ -245,8 +280,10 @@ def urdf_string(model, *, name: str = "icubkin_robot", geometry: bool = True, co
         world = "world" if "world" not in link_names else "world_frame"
         fname = "floating_base_joint"
         out.append(f"  <link name={_esc(world)}/>")
-        out.append(f'  <joint name={_esc(fname)} type="floating">\n    <parent link={_esc(world)}/>\n'
-                   f"    <child link={_esc(root)}/>\n  </joint>")
+        out.append(
+            f'  <joint name={_esc(fname)} type="floating">\n    <parent link={_esc(world)}/>\n'
+            f"    <child link={_esc(root)}/>\n  </joint>"
+        )
     out.append(link_xml(root, with_inertial=tree.floating_base))
     joint_iter = iter(joints_xml)
     for s in segs:

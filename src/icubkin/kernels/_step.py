@@ -44,10 +44,26 @@ def step(p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c
         m01 = ct * p01 - st * p00
         m11 = ct * p11 - st * p10
         m21 = ct * p21 - st * p20
-        return (m00, ca * m01 + sa * p02, ca * p02 - sa * m01, p03 + a * m00 + d * p02,
-                m10, ca * m11 + sa * p12, ca * p12 - sa * m11, p13 + a * m10 + d * p12,
-                m20, ca * m21 + sa * p22, ca * p22 - sa * m21, p23 + a * m20 + d * p22,
-                p03, p13, p23, p02, p12, p22)
+        return (
+            m00,
+            ca * m01 + sa * p02,
+            ca * p02 - sa * m01,
+            p03 + a * m00 + d * p02,
+            m10,
+            ca * m11 + sa * p12,
+            ca * p12 - sa * m11,
+            p13 + a * m10 + d * p12,
+            m20,
+            ca * m21 + sa * p22,
+            ca * p22 - sa * m21,
+            p23 + a * m20 + d * p22,
+            p03,
+            p13,
+            p23,
+            p02,
+            p12,
+            p22,
+        )
     if jt == REVOLUTE_Z:
         zx, zy, zz = p02, p12, p22
         ox, oy, oz = p03, p13, p23
@@ -99,13 +115,26 @@ def step(p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c
                 ox, oy, oz = p03, p13, p23
     b00, b01, b02, b10, b11, b12, b20, b21, b22 = g[6], g[7], g[8], g[9], g[10], g[11], g[12], g[13], g[14]
     bx, by, bz = g[15], g[16], g[17]
-    return (m00 * b00 + m01 * b10 + m02 * b20, m00 * b01 + m01 * b11 + m02 * b21,
-            m00 * b02 + m01 * b12 + m02 * b22, ox + m00 * bx + m01 * by + m02 * bz,
-            m10 * b00 + m11 * b10 + m12 * b20, m10 * b01 + m11 * b11 + m12 * b21,
-            m10 * b02 + m11 * b12 + m12 * b22, oy + m10 * bx + m11 * by + m12 * bz,
-            m20 * b00 + m21 * b10 + m22 * b20, m20 * b01 + m21 * b11 + m22 * b21,
-            m20 * b02 + m21 * b12 + m22 * b22, oz + m20 * bx + m21 * by + m22 * bz,
-            ox, oy, oz, zx, zy, zz)
+    return (
+        m00 * b00 + m01 * b10 + m02 * b20,
+        m00 * b01 + m01 * b11 + m02 * b21,
+        m00 * b02 + m01 * b12 + m02 * b22,
+        ox + m00 * bx + m01 * by + m02 * bz,
+        m10 * b00 + m11 * b10 + m12 * b20,
+        m10 * b01 + m11 * b11 + m12 * b21,
+        m10 * b02 + m11 * b12 + m12 * b22,
+        oy + m10 * bx + m11 * by + m12 * bz,
+        m20 * b00 + m21 * b10 + m22 * b20,
+        m20 * b01 + m21 * b11 + m22 * b21,
+        m20 * b02 + m21 * b12 + m22 * b22,
+        oz + m20 * bx + m21 * by + m22 * bz,
+        ox,
+        oy,
+        oz,
+        zx,
+        zy,
+        zz,
+    )
 
 
 @njit(cache=True, inline="always")

@@ -1,9 +1,10 @@
 """sin and cos of one angle at once, for the kernels.
 
 A Cody-Waite reduction by pi/2 and fdlibm's minimax polynomials on
-[-pi/4, pi/4] (k_sin.c, k_cos.c): within 1 ulp of libm's sin and cos for
-|x| < 1e5 (tested), about twice as fast as calling both, and branch-free so
-that numba vectorises it over a batch. Larger angles fall back to libm.
+[-pi/4, pi/4] (k_sin.c, k_cos.c): for |x| < 1e5, within 2 ulps of libm's sin and cos,
+except near the zeros k pi/2 (k != 0), where the absolute error stays below 1e-21 (measured 6.5e-22;
+tests/test_kernels_trig.py; the reduction's error is absolute, not relative), about twice as fast as
+calling both, and branch-free so that numba vectorises it over a batch. Larger angles fall back to libm.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._step import FIXED, PRISMATIC, store, step
+from ._step import FIXED, PRISMATIC, step, store
 from ._trig import LARGE, sincos, sincos_small
 
 
@@ -86,7 +86,8 @@ def fk_path_into(ints, geo, q, S, C, out):
         v = q[j] if jt != FIXED else 0.0
         s, c = joint_trig(jt, v, S, C, j)
         (p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, _, _, _, _, _, _) = step(
-            p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c, geo[k])
+            p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c, geo[k]
+        )
     store(out, p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23)
 
 
@@ -124,8 +125,25 @@ def fk_all_into(ints, geo, q, S, C, out):
             f = step(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, jt, v, s, c, geo[k])
         else:
             P = out[par]
-            f = step(P[0, 0], P[0, 1], P[0, 2], P[0, 3], P[1, 0], P[1, 1], P[1, 2], P[1, 3],
-                     P[2, 0], P[2, 1], P[2, 2], P[2, 3], jt, v, s, c, geo[k])
+            f = step(
+                P[0, 0],
+                P[0, 1],
+                P[0, 2],
+                P[0, 3],
+                P[1, 0],
+                P[1, 1],
+                P[1, 2],
+                P[1, 3],
+                P[2, 0],
+                P[2, 1],
+                P[2, 2],
+                P[2, 3],
+                jt,
+                v,
+                s,
+                c,
+                geo[k],
+            )
         store(out[k], f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9], f[10], f[11])
 
 

@@ -94,7 +94,7 @@ def _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs):
         dy = targets[t, 1, 3] - T[1, 3]
         dz = targets[t, 2, 3] - T[2, 3]
         e[r], e[r + 1], e[r + 2] = dx, dy, dz
-        angle = rotation_error(T[:3, :3], targets[t, :3, :3], e[r + 3:r + 6])
+        angle = rotation_error(T[:3, :3], targets[t, :3, :3], e[r + 3 : r + 6])
         # errors on the weighted axes only (a zero weight means "do not care")
         pe = 0.0
         re = 0.0
@@ -177,8 +177,25 @@ def work_size(n, k):
 
 
 @njit(cache=True)
-def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
-              max_iter, attempt_iter, seed, q_out, errs_out, work):
+def solve_one(
+    ints,
+    geo,
+    starts,
+    targets,
+    tw,
+    s,
+    lower,
+    upper,
+    q0,
+    tol_p,
+    tol_r,
+    max_iter,
+    attempt_iter,
+    seed,
+    q_out,
+    errs_out,
+    work,
+):
     """Solve one problem; ``q_out`` (n,) gets the best q, ``errs_out`` (k, 2) its errors.
 
     Returns (status, iterations). ``max_iter`` bounds the total over restarts;
@@ -189,35 +206,35 @@ def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
     n = q0.shape[0]
     m = 6 * k
     o = 0
-    T = work[o:o + 16].reshape((4, 4))
+    T = work[o : o + 16].reshape((4, 4))
     o += 16
-    Jt = work[o:o + 6 * n].reshape((6, n))
+    Jt = work[o : o + 6 * n].reshape((6, n))
     o += 6 * n
-    J = work[o:o + m * n].reshape((m, n))
+    J = work[o : o + m * n].reshape((m, n))
     o += m * n
-    J2 = work[o:o + m * n].reshape((m, n))
+    J2 = work[o : o + m * n].reshape((m, n))
     o += m * n
-    e = work[o:o + m]
+    e = work[o : o + m]
     o += m
-    e2 = work[o:o + m]
+    e2 = work[o : o + m]
     o += m
-    errs = work[o:o + 2 * k].reshape((k, 2))
+    errs = work[o : o + 2 * k].reshape((k, 2))
     o += 2 * k
-    errs2 = work[o:o + 2 * k].reshape((k, 2))
+    errs2 = work[o : o + 2 * k].reshape((k, 2))
     o += 2 * k
-    A = work[o:o + n * n].reshape((n, n))
+    A = work[o : o + n * n].reshape((n, n))
     o += n * n
-    L = work[o:o + n * n].reshape((n, n))  # only its lower triangle is read, each entry after it is written
+    L = work[o : o + n * n].reshape((n, n))  # only its lower triangle is read, each entry after it is written
     o += n * n
-    g = work[o:o + n]
+    g = work[o : o + n]
     o += n
-    dz = work[o:o + n]
+    dz = work[o : o + n]
     o += n
-    held = work[o:o + n]  # 1.0 = held this step (a float vector: one scratch array for everything)
+    held = work[o : o + n]  # 1.0 = held this step (a float vector: one scratch array for everything)
     o += n
-    q = work[o:o + n]
+    q = work[o : o + n]
     o += n
-    qn = work[o:o + n]
+    qn = work[o : o + n]
     q[:] = q0
     if max_iter <= 0:  # no iteration: the answer is q0, with its true errors
         _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs)
@@ -289,13 +306,48 @@ def solve_one(ints, geo, starts, targets, tw, s, lower, upper, q0, tol_p, tol_r,
 
 
 @njit(cache=True, parallel=True)
-def solve_batch(ints, geo, starts, targets, tw, s, lower, upper, Q0, tol_p, tol_r,
-                max_iter, attempt_iter, seeds, Q_out, errs_out, status, iters):
+def solve_batch(
+    ints,
+    geo,
+    starts,
+    targets,
+    tw,
+    s,
+    lower,
+    upper,
+    Q0,
+    tol_p,
+    tol_r,
+    max_iter,
+    attempt_iter,
+    seeds,
+    Q_out,
+    errs_out,
+    status,
+    iters,
+):
     """:func:`solve_one` over a batch: targets (B, k, 4, 4), Q0 (B, n), seeds (B,)."""
     size = work_size(Q0.shape[1], starts.shape[0] - 1)
     for b in prange(targets.shape[0]):
         work = np.empty(size)
-        st, it = solve_one(ints, geo, starts, targets[b], tw, s, lower, upper, Q0[b], tol_p, tol_r,
-                           max_iter, attempt_iter, seeds[b], Q_out[b], errs_out[b], work)
+        st, it = solve_one(
+            ints,
+            geo,
+            starts,
+            targets[b],
+            tw,
+            s,
+            lower,
+            upper,
+            Q0[b],
+            tol_p,
+            tol_r,
+            max_iter,
+            attempt_iter,
+            seeds[b],
+            Q_out[b],
+            errs_out[b],
+            work,
+        )
         status[b] = st
         iters[b] = it

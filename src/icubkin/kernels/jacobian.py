@@ -9,11 +9,10 @@ joint's origin in its column and the backward pass turns it into the lever arm.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, prange
 
-import numpy as np
-
-from ._step import FIXED, PRISMATIC, store, step
+from ._step import FIXED, PRISMATIC, step, store
 from .fk import batch_trig, finite, joint_trig, row_trig
 
 
@@ -33,7 +32,8 @@ def jacobian_path_into(ints, geo, q, S, C, T, J):
         v = q[j] if jt != FIXED else 0.0
         s, c = joint_trig(jt, v, S, C, j)
         (p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, ox, oy, oz, zx, zy, zz) = step(
-            p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c, geo[k])
+            p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, s, c, geo[k]
+        )
         if jt != FIXED:
             J[0, j], J[1, j], J[2, j] = ox, oy, oz
             J[3, j], J[4, j], J[5, j] = zx, zy, zz

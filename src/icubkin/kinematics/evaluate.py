@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from ..errors import ShapeError
 from ..kernels.fk import fk_all as _fk_all
 from ..kernels.fk import fk_all_batch as _fk_all_batch
 from ..kernels.fk import fk_path as _fk_path
@@ -22,7 +23,6 @@ from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
 from ..kernels.threads import prepare_parallel
 from .direct import Direct
-from ..errors import ShapeError
 from .inputs import as_batch, as_float, non_finite_error, shape_error
 
 if TYPE_CHECKING:
@@ -164,8 +164,13 @@ def _bind(model: Model) -> Bound:
 
         With ``with_pose`` returns ``(J, T_tip)``.
         """
-        if (not with_pose and q.__class__ is ndarray and q.dtype is f64 and q.shape == vector
-                and q.strides == contiguous):
+        if (
+            not with_pose
+            and q.__class__ is ndarray
+            and q.dtype is f64
+            and q.shape == vector
+            and q.strides == contiguous
+        ):
             entry = _jac_only_direct.entry
             if entry is not None:
                 J = empty(jshape)
@@ -178,7 +183,12 @@ def _bind(model: Model) -> Bound:
 
 
 def _check_out(out: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == _F64 and out.flags.c_contiguous
-            and out.flags.writeable):
+    if not (
+        isinstance(out, np.ndarray)
+        and out.shape == shape
+        and out.dtype == _F64
+        and out.flags.c_contiguous
+        and out.flags.writeable
+    ):
         raise ShapeError(f"out must be a writable C-contiguous float64 array of shape {shape}")
     return out

@@ -20,9 +20,8 @@ import numpy as np
 from ..errors import ShapeError
 from ..model.compiled import Model
 from .data import Data
-from .evaluate import Bound, bound, jacobian_tip
+from .evaluate import Bound, bound, fk_tip, jacobian_tip
 from .evaluate import fk_all as _fk_all
-from .evaluate import fk_tip
 from .inputs import as_float
 
 __all__ = ["fk", "jacobian", "fk_all", "bound", "Bound", "Data"]
@@ -53,8 +52,10 @@ def _one(q, model: Model) -> np.ndarray:
     """``q`` as one configuration: ``data=`` holds one answer, a batch allocates its own."""
     a = as_float(q)
     if a.ndim != 1:
-        raise ShapeError(f"with data=, q must be one configuration ({model.nq},), got shape {a.shape}; "
-                         "a batch allocates its own answer (leave data out)")
+        raise ShapeError(
+            f"with data=, q must be one configuration ({model.nq},), got shape {a.shape}; "
+            "a batch allocates its own answer (leave data out)"
+        )
     return a
 
 

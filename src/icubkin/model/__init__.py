@@ -8,6 +8,17 @@ from .segment import Segment
 from .tree import FLOATING_BASE_JOINTS, Tree
 
 __all__ = [
-    "Joint", "JointType", "Segment", "Chain", "Tree", "DHRow", "DHConvention",
-    "segments_from_dh", "Model", "ModelKind", "StepCode", "compile", "FLOATING_BASE_JOINTS",
+    "Joint",
+    "JointType",
+    "Segment",
+    "Chain",
+    "Tree",
+    "DHRow",
+    "DHConvention",
+    "segments_from_dh",
+    "Model",
+    "ModelKind",
+    "StepCode",
+    "compile",
+    "FLOATING_BASE_JOINTS",
 ]

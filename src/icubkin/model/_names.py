@@ -8,8 +8,8 @@ from functools import cached_property
 import numpy as np
 
 from .. import options
-from ..options import real_array
 from ..errors import DuplicateNameError, JointLimitError, NonFiniteError, ShapeError, UnknownNameError
+from ..options import real_array
 from .joint import Joint
 from .segment import Segment
 
@@ -45,7 +45,9 @@ def limits(joints: Sequence[Joint]) -> tuple[np.ndarray, np.ndarray]:
     return lo, up
 
 
-def q_from_mapping(values: Mapping[str, float], names: Sequence[str], default: float | Sequence[float] = 0.0) -> np.ndarray:
+def q_from_mapping(
+    values: Mapping[str, float], names: Sequence[str], default: float | Sequence[float] = 0.0
+) -> np.ndarray:
     """A q vector (n,) from ``{joint name: value}``; joints not named take ``default``."""
     q = np.array(np.broadcast_to(np.asarray(default, dtype=np.float64), (len(names),)))
     index = {n: i for i, n in enumerate(names)}
@@ -148,8 +150,9 @@ class JointSet:
         cols = self.columns(names)
         part = np.asarray(q_part, dtype=np.float64)
         if part.shape[-1:] != (len(cols),):
-            raise ShapeError(f"q_part must have shape (..., {len(cols)}) for joints {', '.join(names)}; "
-                             f"got {part.shape}")
+            raise ShapeError(
+                f"q_part must have shape (..., {len(cols)}) for joints {', '.join(names)}; got {part.shape}"
+            )
         base = self.clip(self.neutral()) if q is None else np.asarray(q, dtype=np.float64)
         if base.shape[-1:] != (self.nq,):
             raise ShapeError(f"q must have shape (..., {self.nq}), got {base.shape}")
@@ -186,4 +189,3 @@ class JointSet:
     def sample_q(self, n: int | None = None, seed=None) -> np.ndarray:
         """Uniform random configurations within the limits, (n, nq) or (nq,); unlimited joints in [-pi, pi]."""
         return sample_within(self.lower, self.upper, n, seed)
-

@@ -84,8 +84,17 @@ class Chain(_names.JointSet):
             cols.append(k if s.joint.is_moving else -1)
             k += s.joint.is_moving
         parents = list(range(-1, len(self._segments) - 1))
-        return compile_segments(self._segments, parents, cols, self.joint_names, self.lower, self.upper,
-                                self._base_name, ModelKind.CHAIN, tip_name=self.tip_name)
+        return compile_segments(
+            self._segments,
+            parents,
+            cols,
+            self.joint_names,
+            self.lower,
+            self.upper,
+            self._base_name,
+            ModelKind.CHAIN,
+            tip_name=self.tip_name,
+        )
 
     @cached_property
     def _bound(self):

@@ -228,9 +228,18 @@ class Model:
             chain_idx.reverse()
         segs = fold_fixed([self.segments[k] for k in chain_idx]) if chain_idx else []
         cols = [int(self.columns([s.joint.name])[0]) if s.joint.is_moving else -1 for s in segs]
-        path = compile_segments(segs, list(range(-1, len(segs) - 1)), cols, self.joint_names, self.lower,
-                                self.upper, self.base_name, ModelKind.CHAIN, tip_name=tip,
-                                floating_base=self.floating_base)
+        path = compile_segments(
+            segs,
+            list(range(-1, len(segs) - 1)),
+            cols,
+            self.joint_names,
+            self.lower,
+            self.upper,
+            self.base_name,
+            ModelKind.CHAIN,
+            tip_name=tip,
+            floating_base=self.floating_base,
+        )
         paths[tip] = path
         return path
 
@@ -264,8 +273,7 @@ class Model:
 
     def __repr__(self) -> str:
         tip = f" -> {self.tip_name!r}" if self.tip_name is not None else ""
-        return (f"Model({self.kind.value}, base {self.base_name!r}{tip}, {self.nsegments} segments, "
-                f"{self.nq} joints)")
+        return f"Model({self.kind.value}, base {self.base_name!r}{tip}, {self.nsegments} segments, {self.nq} joints)"
 
 
 def _post(seg: Segment) -> np.ndarray:
@@ -288,9 +296,18 @@ def _dh_form(F: np.ndarray) -> tuple[float, float, float, float] | None:
     return float(p[0]), float(p[2]), float(R[1, 1]), float(R[2, 1])
 
 
-def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols: Sequence[int],
-                     joint_names: Sequence[str], lower: np.ndarray, upper: np.ndarray, base_name: str,
-                     kind: ModelKind, tip_name: str | None = None, floating_base: bool = False) -> Model:
+def compile_segments(
+    segments: Sequence[Segment],
+    parents: Sequence[int],
+    qcols: Sequence[int],
+    joint_names: Sequence[str],
+    lower: np.ndarray,
+    upper: np.ndarray,
+    base_name: str,
+    kind: ModelKind,
+    tip_name: str | None = None,
+    floating_base: bool = False,
+) -> Model:
     """A :class:`Model` from segments in topological order, their parent indices and q columns."""
     m = len(segments)
     ints = np.empty((m, 3), dtype=np.int64)
@@ -316,8 +333,19 @@ def compile_segments(segments: Sequence[Segment], parents: Sequence[int], qcols:
         raise ShapeError(f"limits must have {len(joint_names)} values, got {lo.shape} and {up.shape}")
     lo.setflags(write=False)
     up.setflags(write=False)
-    return Model(kind, str(base_name), tuple(s.name for s in segments), tuple(joint_names), lo, up, ints, geo,
-                 tuple(segments), tip_name, floating_base)
+    return Model(
+        kind,
+        str(base_name),
+        tuple(s.name for s in segments),
+        tuple(joint_names),
+        lo,
+        up,
+        ints,
+        geo,
+        tuple(segments),
+        tip_name,
+        floating_base,
+    )
 
 
 def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:

@@ -73,8 +73,7 @@ class Coupling:
             if j not in col:
                 raise UrdfError(f"mimic joint {j!r} is not a moving joint of the tree")
             if m not in col:
-                raise UrdfError(f"joint {j!r} mimics {m!r}, which is not a moving joint"
-                                + did_you_mean(m, names))
+                raise UrdfError(f"joint {j!r} mimics {m!r}, which is not a moving joint" + did_you_mean(m, names))
         # resolve each mimic joint to its final master: q_j = k q_master + c
         resolved: dict[str, tuple[str, float, float]] = {}
 
@@ -129,7 +128,12 @@ class Coupling:
         col = {n: i for i, n in enumerate(self.joints)}
         direct = {}
         for k, a in enumerate(self.actuated):
-            if a in col and self.A[col[a], k] == 1.0 and self.b[col[a]] == 0.0 and np.count_nonzero(self.A[col[a]]) == 1:
+            if (
+                a in col
+                and self.A[col[a], k] == 1.0
+                and self.b[col[a]] == 0.0
+                and np.count_nonzero(self.A[col[a]]) == 1
+            ):
                 direct[k] = a
         out = {}
         for i, n in enumerate(self.joints):

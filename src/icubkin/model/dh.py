@@ -87,7 +87,9 @@ def segments_from_dh(rows: Iterable, convention: str | DHConvention = "standard"
                 joint = Joint.revolute(r.name, axis, (r.a, 0.0, 0.0), offset=r.theta, **lim)
                 seg = Segment(r.name, joint, spatial.dh_modified(r.a, r.alpha, r.d, 0.0))
             elif jt == JointType.PRISMATIC:
-                seg = Segment(r.name, Joint.prismatic(r.name, axis, **lim), spatial.dh_modified(r.a, r.alpha, r.d, r.theta))
+                seg = Segment(
+                    r.name, Joint.prismatic(r.name, axis, **lim), spatial.dh_modified(r.a, r.alpha, r.d, r.theta)
+                )
             else:
                 seg = Segment(r.name, Joint.fixed(r.name), spatial.dh_modified(r.a, r.alpha, r.d, r.theta))
         segs.append(seg)

@@ -72,8 +72,15 @@ class Segment:
         T = spatial.check_frame(T, "transform")
         j = self.joint
         R, p = T[:3, :3], T[:3, 3]
-        joint = Joint(j.name, j.type, _vec3(R @ np.asarray(j.axis)), _vec3(R @ np.asarray(j.origin) + p), j.lower,
-                      j.upper, j.offset)
+        joint = Joint(
+            j.name,
+            j.type,
+            _vec3(R @ np.asarray(j.axis)),
+            _vec3(R @ np.asarray(j.origin) + p),
+            j.lower,
+            j.upper,
+            j.offset,
+        )
         return Segment(self.name, joint, T @ self.f_tip)
 
     def reversed(self, name: str) -> Segment:

@@ -72,8 +72,9 @@ class Tree(_names.JointSet):
 
     # --- building ---------------------------------------------------------------------
     @classmethod
-    def from_segments(cls, pairs: Iterable[tuple[Segment, str]], root: str = "root",
-                      floating_base: bool = False) -> Tree:
+    def from_segments(
+        cls, pairs: Iterable[tuple[Segment, str]], root: str = "root", floating_base: bool = False
+    ) -> Tree:
         """A tree in one step from ``(segment, parent name)`` pairs, parents before children.
 
         Equivalent to ``add_segment`` pair by pair, without copying the tree each time.
@@ -197,8 +198,17 @@ class Tree(_names.JointSet):
     def model(self) -> Model:
         """The compiled :class:`~icubkin.model.compiled.Model` of the whole tree, ``segment_names`` order."""
         cols = [self._q_index[s.joint.name] if s.joint.is_moving else -1 for s in self._segments]
-        return compile_segments(self._segments, self._parents, cols, self.joint_names, self.lower, self.upper,
-                                self.base_name, ModelKind.TREE, floating_base=self._floating)
+        return compile_segments(
+            self._segments,
+            self._parents,
+            cols,
+            self.joint_names,
+            self.lower,
+            self.upper,
+            self.base_name,
+            ModelKind.TREE,
+            floating_base=self._floating,
+        )
 
     @cached_property
     def _tip_bound(self) -> dict:

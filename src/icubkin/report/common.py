@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from typing import Any
 
 import numpy as np
@@ -30,9 +30,29 @@ from .document import Block
 from .progress import Progress
 
 __all__ = [
-    "ARM_TIP", "KDL_EPS", "SEED_TIME_STEP", "SEED_GAIN", "SEED_TOLERANCE", "STRICT_TOLERANCE", "POINT_POS_TOL",
-    "POINT_ROT_TOL", "BENT_ELBOW", "Tick", "Settings", "Results", "Experiment", "Distances", "ByLabel",
-    "robot", "arm", "advance", "start_q", "weight_vector", "limit_names", "outside_names", "within",
+    "ARM_TIP",
+    "KDL_EPS",
+    "SEED_TIME_STEP",
+    "SEED_GAIN",
+    "SEED_TOLERANCE",
+    "STRICT_TOLERANCE",
+    "POINT_POS_TOL",
+    "POINT_ROT_TOL",
+    "BENT_ELBOW",
+    "Tick",
+    "Settings",
+    "Results",
+    "Experiment",
+    "Distances",
+    "ByLabel",
+    "robot",
+    "arm",
+    "advance",
+    "start_q",
+    "weight_vector",
+    "limit_names",
+    "outside_names",
+    "within",
 ]
 
 ARM_TIP = "r_hand"
@@ -58,13 +78,13 @@ def advance(tick: Tick) -> None:
 
 
 # --- the model ---------------------------------------------------------------------------------------
-@lru_cache(maxsize=None)
+@cache
 def robot() -> Tree:
     """The iCub tree in the root frame (cached)."""
     return icub(frame="root")
 
 
-@lru_cache(maxsize=None)
+@cache
 def arm() -> Chain:
     """Torso + right arm, 10 joints, base = root frame (cached)."""
     return robot().chain(ARM_TIP)
@@ -139,20 +159,28 @@ class ByLabel:
 class Settings:
     """How big the runs are. ``Settings()`` is the full reproduction, :meth:`quick_settings` a small one (~10x less)."""
 
-    max_steps: int = 1000                      # step budget of one reach (the seed: "infinite loop")
+    max_steps: int = 1000  # step budget of one reach (the seed: "infinite loop")
     circle_points: int = 16
     circle_budgets: tuple[int, ...] = (16, 100, 1000)
     tree_pairs: int = 100
     torso_radii: tuple[float, ...] = (0.03, 0.05, 0.08, 0.10)
     seed: int = 0
-    sim_move_time: float = 0.4                 # MuJoCo: per circle point, the servo targets ramp [s] ...
-    sim_hold_time: float = 0.6                 # ... then hold [s]; the hand is read at the end of the hold
+    sim_move_time: float = 0.4  # MuJoCo: per circle point, the servo targets ramp [s] ...
+    sim_hold_time: float = 0.6  # ... then hold [s]; the hand is read at the end of the hold
     quick: bool = False
 
     @classmethod
     def quick_settings(cls) -> Settings:
-        return cls(max_steps=250, circle_points=8, circle_budgets=(16, 100, 250), tree_pairs=20,
-                   torso_radii=(0.05, 0.10), sim_move_time=0.2, sim_hold_time=0.3, quick=True)
+        return cls(
+            max_steps=250,
+            circle_points=8,
+            circle_budgets=(16, 100, 250),
+            tree_pairs=20,
+            torso_radii=(0.05, 0.10),
+            sim_move_time=0.2,
+            sim_hold_time=0.3,
+            quick=True,
+        )
 
 
 @dataclass

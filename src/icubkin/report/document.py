@@ -91,8 +91,11 @@ def _inline_html(text: str) -> str:
 
 def to_html(blocks, pngs: dict) -> str:
     """One self-contained HTML page: inline CSS, figures as data: URIs, no external reference."""
-    out = ["<!DOCTYPE html>", '<html lang="en"><head><meta charset="utf-8">',
-           '<meta name="viewport" content="width=device-width, initial-scale=1">']
+    out = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+    ]
     title = next((b.text for b in blocks if isinstance(b, Heading) and b.level == 1), "report")
     out.append(f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>")
     nav = [b for b in blocks if isinstance(b, Heading) and b.level == 2 and b.anchor]
@@ -101,8 +104,9 @@ def to_html(blocks, pngs: dict) -> str:
             anchor = f' id="{b.anchor}"' if b.anchor else ""
             out.append(f"<h{b.level}{anchor}>{_inline_html(b.text)}</h{b.level}>")
             if b.level == 1 and nav:
-                out.append("<nav>" + " ".join(f'<a href="#{h.anchor}">{_inline_html(h.text)}</a>' for h in nav)
-                           + "</nav>")
+                out.append(
+                    "<nav>" + " ".join(f'<a href="#{h.anchor}">{_inline_html(h.text)}</a>' for h in nav) + "</nav>"
+                )
         elif isinstance(b, Para):
             cls = f' class="{b.kind}"' if b.kind != "p" else ""
             lead = "<strong>The seed:</strong> " if b.kind == "seed" else ""
@@ -114,13 +118,16 @@ def to_html(blocks, pngs: dict) -> str:
         elif isinstance(b, Table):
             cap = f"<caption>{_inline_html(b.caption)}</caption>" if b.caption else ""
             head = "".join(f"<th>{_inline_html(str(h))}</th>" for h in b.header)
-            body = "".join("<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in row) + "</tr>"
-                           for row in b.rows)
+            body = "".join(
+                "<tr>" + "".join(f"<td>{_inline_html(str(c))}</td>" for c in row) + "</tr>" for row in b.rows
+            )
             out.append(f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
         elif isinstance(b, Figure):
             data = base64.b64encode(pngs[b.name]).decode("ascii")
-            out.append(f'<figure id="fig-{b.name}"><img src="data:image/png;base64,{data}" '
-                       f'alt="{html.escape(b.caption)}"><figcaption>{_inline_html(b.caption)}</figcaption></figure>')
+            out.append(
+                f'<figure id="fig-{b.name}"><img src="data:image/png;base64,{data}" '
+                f'alt="{html.escape(b.caption)}"><figcaption>{_inline_html(b.caption)}</figcaption></figure>'
+            )
     out.append("</body></html>")
     return "\n".join(out)
 

@@ -15,24 +15,34 @@ __all__ = ["COLORS", "STYLE", "new_figure", "front", "side", "dress_front", "dre
 
 #: One colour per method, everywhere.
 COLORS = {
-    "wdls": "#1f77b4",            # KDL 1.5's wdls (the seed's velocity solver)
-    "dls": "#ff7f0e",             # the seed's formula, damping always on
-    "nr_jl": "#d62728",           # KDL's NR_JL with limits (the seed's)
-    "nr_jl_nolim": "#8c564b",     # NR_JL without limits
-    "nr_jl_free": "#e377c2",      # NR_JL, torso free
-    "nr_jl_first": "#7f7f7f",     # the seed's first attempt (Fig. 6.3)
+    "wdls": "#1f77b4",  # KDL 1.5's wdls (the seed's velocity solver)
+    "dls": "#ff7f0e",  # the seed's formula, damping always on
+    "nr_jl": "#d62728",  # KDL's NR_JL with limits (the seed's)
+    "nr_jl_nolim": "#8c564b",  # NR_JL without limits
+    "nr_jl_free": "#e377c2",  # NR_JL, torso free
+    "nr_jl_first": "#7f7f7f",  # the seed's first attempt (Fig. 6.3)
     "default_frozen": "#2ca02c",  # the default IK, torso frozen
-    "default_free": "#9467bd",    # the default IK, torso free
-    "circle": "#f2c200",          # the seed's "yellow circle"
+    "default_free": "#9467bd",  # the default IK, torso free
+    "circle": "#f2c200",  # the seed's "yellow circle"
     "target": "black",
     "goal": "#c2185b",
 }
 
 #: The matplotlib style of every figure (an ``rc_context``).
 STYLE = {
-    "font.size": 10, "axes.titlesize": 10.5, "axes.labelsize": 10, "legend.fontsize": 8.5,
-    "xtick.labelsize": 9, "ytick.labelsize": 9, "axes.grid": True, "grid.alpha": 0.3, "grid.linewidth": 0.6,
-    "axes.spines.top": False, "axes.spines.right": False, "figure.titlesize": 12.5, "figure.titleweight": "bold",
+    "font.size": 10,
+    "axes.titlesize": 10.5,
+    "axes.labelsize": 10,
+    "legend.fontsize": 8.5,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    "grid.linewidth": 0.6,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+    "figure.titlesize": 12.5,
+    "figure.titleweight": "bold",
     "savefig.facecolor": "white",
 }
 
@@ -113,8 +123,17 @@ def circle_pairs(circle, items, per_row: int, title: str, legend_cols: int = 4):
             f(a, circle.dense(), color=COLORS["circle"], lw=4, alpha=0.85, label="circle", zorder=1)
             if path is not None and len(path):
                 f(a, path, color=color, lw=0.7, alpha=0.5, label="hand path", zorder=2)
-            f(a, targets, marker="s", ms=6.5, mfc="none", mec=COLORS["target"], ls="none", label="input points",
-              zorder=3)
+            f(
+                a,
+                targets,
+                marker="s",
+                ms=6.5,
+                mfc="none",
+                mec=COLORS["target"],
+                ls="none",
+                label="input points",
+                zorder=3,
+            )
             f(a, reached, marker="o", ms=4.5, color=color, ls="none", label="reached points", zorder=4)
         ax.set_xlim(yc + span / 2, yc - span / 2)
         ax.set_ylim(zc - span / 2, zc + span / 2)
@@ -141,4 +160,3 @@ def locator():
     from matplotlib.ticker import MaxNLocator
 
     return MaxNLocator(4)
-

@@ -20,9 +20,30 @@ from .experiments import REGISTRY
 from .formatting import CHECK, CROSS, FRAME, mm, pct, rad
 from .plotting import COLORS, STYLE
 
-__all__ = ["COLORS", "Heading", "Para", "Table", "Figure", "Pre", "Bullets", "build_document", "make_figures",
-           "figure_names", "to_html", "to_markdown", "write_report", "SECTIONS", "FIGURES", "OPTIONAL_FIGURES",
-           "FRAME", "CHECK", "CROSS", "mm", "rad", "pct"]
+__all__ = [
+    "COLORS",
+    "Heading",
+    "Para",
+    "Table",
+    "Figure",
+    "Pre",
+    "Bullets",
+    "build_document",
+    "make_figures",
+    "figure_names",
+    "to_html",
+    "to_markdown",
+    "write_report",
+    "SECTIONS",
+    "FIGURES",
+    "OPTIONAL_FIGURES",
+    "FRAME",
+    "CHECK",
+    "CROSS",
+    "mm",
+    "rad",
+    "pct",
+]
 
 #: The page's level-2 anchors, in order (the tests check each is on the page).
 SECTIONS = tuple(e.anchor for e in REGISTRY if e.anchor)

@@ -32,10 +32,15 @@ def _meta() -> dict[str, str]:
 
     from .. import __version__
 
-    return {"icubkin": __version__, "python": platform.python_version(), "numpy": np.__version__,
-            "numba": numba.__version__, "matplotlib": matplotlib.__version__,
-            "machine": f"{platform.system()} {platform.machine()}",
-            "started": time.strftime("%Y-%m-%d %H:%M:%S %Z")}
+    return {
+        "icubkin": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "matplotlib": matplotlib.__version__,
+        "machine": f"{platform.system()} {platform.machine()}",
+        "started": time.strftime("%Y-%m-%d %H:%M:%S %Z"),
+    }
 
 
 def run_all(settings: Settings | None = None, progress: Progress | None = None) -> Results:
@@ -43,7 +48,7 @@ def run_all(settings: Settings | None = None, progress: Progress | None = None) 
     s = Settings() if settings is None else settings
     bar = Progress(enabled=False) if progress is None else progress
     meta = _meta()
-    started = meta.pop("started")   # stays last, after what the experiments add
+    started = meta.pop("started")  # stays last, after what the experiments add
     res = Results(s, meta=meta)
     for e in REGISTRY:
         if e.run is not None:

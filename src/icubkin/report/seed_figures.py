@@ -12,26 +12,32 @@ import numpy as np
 from ..robots.icub import icub
 
 #: Figure 6.1 (b), KDL's end-effector frame of the torso + right arm chain, as printed.
-FIGURE_6_1_KDL = np.array([
-    [6.71e-17, 2.96e-16, -1.0, 0.0941161],
-    [0.27559, -0.961275, -2.4e-16, 0.0636638],
-    [-0.961275, -0.27559, -1.39e-16, -0.201513],
-    [0.0, 0.0, 0.0, 1.0],
-])
+FIGURE_6_1_KDL = np.array(
+    [
+        [6.71e-17, 2.96e-16, -1.0, 0.0941161],
+        [0.27559, -0.961275, -2.4e-16, 0.0636638],
+        [-0.961275, -0.27559, -1.39e-16, -0.201513],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+)
 #: Figure 6.1 (c), Matlab's end-effector frame, as printed.
-FIGURE_6_1_MATLAB = np.array([
-    [0.0, 0.0, -1.0, 0.09411608],
-    [0.27559, -0.96128, -0.0, 0.06366380],
-    [-0.96128, -0.27559, -0.0, -0.20151324],
-    [0.0, 0.0, 0.0, 1.0],
-])
+FIGURE_6_1_MATLAB = np.array(
+    [
+        [0.0, 0.0, -1.0, 0.09411608],
+        [0.27559, -0.96128, -0.0, 0.06366380],
+        [-0.96128, -0.27559, -0.0, -0.20151324],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+)
 #: Figure 6.2 (c) and (d), KDL's left-arm frame as a chain and in the tree, as printed.
-FIGURE_6_2_KDL = np.array([
-    [1.25e-16, 6.87e-17, -1.0, -0.0941161],
-    [0.27559, -0.961275, -3.17e-17, 0.0636638],
-    [-0.961275, -0.27559, -1.39e-16, -0.201513],
-    [0.0, 0.0, 0.0, 1.0],
-])
+FIGURE_6_2_KDL = np.array(
+    [
+        [1.25e-16, 6.87e-17, -1.0, -0.0941161],
+        [0.27559, -0.961275, -3.17e-17, 0.0636638],
+        [-0.961275, -0.27559, -1.39e-16, -0.201513],
+        [0.0, 0.0, 0.0, 1.0],
+    ]
+)
 
 
 @dataclass(frozen=True)
@@ -72,8 +78,12 @@ def figure_6_2() -> list[FkComparison]:
     q_tree = {"r_elbow": 0.1, "l_elbow": 1.85}
     return [
         FkComparison("Figure 6.2 (c): chain root -> l_hand", q_chain, arm.fk(arm.q_from_dict(q_chain)), FIGURE_6_2_KDL),
-        FkComparison("Figure 6.2 (d): tree, segment l_hand", q_tree, robot.fk(robot.q_from_dict(q_tree), "l_hand"),
-                     FIGURE_6_2_KDL),
+        FkComparison(
+            "Figure 6.2 (d): tree, segment l_hand",
+            q_tree,
+            robot.fk(robot.q_from_dict(q_tree), "l_hand"),
+            FIGURE_6_2_KDL,
+        ),
     ]
 
 

@@ -8,12 +8,27 @@ backend is chosen (``egl``, then ``osmesa``; see :func:`gl_backend`).
 from importlib import import_module
 
 _EXPORTS = {
-    "Simulation": "simulation", "SimLog": "simulation", "qpos_from_q": "simulation", "q_from_qpos": "simulation",
-    "gl_backend": "_backend", "import_mujoco": "_backend", "RenderingUnavailable": "_backend",
-    "SimUnavailable": "_backend", "DEBIAN_GL_PACKAGES": "_backend",
-    "save_png": "render", "save_gif": "render", "render_pose": "render", "render_log": "render",
-    "CircleRun": "circle", "StepResponse": "circle", "default_circle": "circle", "circle_trajectory": "circle",
-    "simulate_circle": "circle", "step_response": "circle", "plot_circle": "circle", "plot_step": "circle",
+    "Simulation": "simulation",
+    "SimLog": "simulation",
+    "qpos_from_q": "simulation",
+    "q_from_qpos": "simulation",
+    "gl_backend": "_backend",
+    "import_mujoco": "_backend",
+    "RenderingUnavailable": "_backend",
+    "SimUnavailable": "_backend",
+    "DEBIAN_GL_PACKAGES": "_backend",
+    "save_png": "render",
+    "save_gif": "render",
+    "render_pose": "render",
+    "render_log": "render",
+    "CircleRun": "circle",
+    "StepResponse": "circle",
+    "default_circle": "circle",
+    "circle_trajectory": "circle",
+    "simulate_circle": "circle",
+    "step_response": "circle",
+    "plot_circle": "circle",
+    "plot_step": "circle",
     "reference_q": "circle",
 }
 

@@ -52,8 +52,14 @@ def _env_for(backend: str) -> dict:
 def _probe(backend: str) -> str | None:
     """None when ``backend`` makes a context in a fresh interpreter, else the reason."""
     try:
-        r = subprocess.run([sys.executable, "-c", _PROBE], env=_env_for(backend), capture_output=True, text=True,
-                           timeout=60, check=False)
+        r = subprocess.run(
+            [sys.executable, "-c", _PROBE],
+            env=_env_for(backend),
+            capture_output=True,
+            text=True,
+            timeout=60,
+            check=False,
+        )
     except (OSError, subprocess.TimeoutExpired) as exc:
         return str(exc)
     if r.returncode == 0:
@@ -106,5 +112,8 @@ def rendering_error(detail: str = "") -> RenderingUnavailable:
     pk = DEBIAN_GL_PACKAGES
     return RenderingUnavailable(
         f"no OpenGL backend renders offscreen (MUJOCO_GL={_state['backend']}"
-        + (f"; tried {tried}" if tried else "") + (f"; {detail}" if detail else "") + "): on Debian install "
-        f"{' '.join(pk['egl'])} (EGL) or {' '.join(pk['osmesa'])} (OSMesa), or set MUJOCO_GL")
+        + (f"; tried {tried}" if tried else "")
+        + (f"; {detail}" if detail else "")
+        + "): on Debian install "
+        f"{' '.join(pk['egl'])} (EGL) or {' '.join(pk['osmesa'])} (OSMesa), or set MUJOCO_GL"
+    )

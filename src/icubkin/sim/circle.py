@@ -75,8 +75,9 @@ def default_circle(frame: str = "root", tip: str = "r_hand", radius: float = 0.0
     return circle(T[:3, 3], radius, -backward(frame), T[:3, :3], n).poses
 
 
-def circle_trajectory(poses, frame: str = "root", tip: str = "r_hand", *, freeze_torso: bool = True, q0=None,
-                      **ik_options):
+def circle_trajectory(
+    poses, frame: str = "root", tip: str = "r_hand", *, freeze_torso: bool = True, q0=None, **ik_options
+):
     """Joint values (P, n) of ``tip``'s chain for each pose, by ``chain.ik`` from the previous solution.
 
     The torso is frozen as in the seed (joint weight 0). Returns ``(q, chain, results)``.
@@ -140,13 +141,21 @@ class CircleRun:
         cs, rs = self.circle_fit("simulated")
         ck, rk = self.circle_fit("kinematic")
         return {
-            "model": self.model, "frame": self.frame, "tip": self.tip, "points": int(len(self.targets)),
-            "gravity": self.gravity, "gravity_compensation": self.gravity_compensation,
-            "move_time_s": self.move_time, "hold_time_s": self.hold_time,
-            "settle_error_max_m": self.max_settle_error, "settle_error_mean_m": float(np.mean(self.settle_error)),
+            "model": self.model,
+            "frame": self.frame,
+            "tip": self.tip,
+            "points": int(len(self.targets)),
+            "gravity": self.gravity,
+            "gravity_compensation": self.gravity_compensation,
+            "move_time_s": self.move_time,
+            "hold_time_s": self.hold_time,
+            "settle_error_max_m": self.max_settle_error,
+            "settle_error_mean_m": float(np.mean(self.settle_error)),
             "target_error_max_m": float(np.max(self.target_error)),
             "tracking_error_max_m": float(np.max(self.tracking_error)),
-            "centre_offset_m": float(np.linalg.norm(cs - ck)), "radius_simulated_m": rs, "radius_kinematic_m": rk,
+            "centre_offset_m": float(np.linalg.norm(cs - ck)),
+            "radius_simulated_m": rs,
+            "radius_kinematic_m": rk,
         }
 
 
@@ -155,15 +164,28 @@ def _as_trajectory(q, chain) -> np.ndarray:
         q = [log.q[-1] for log in q]  # ControllerLog list from control.follow: where each point stopped
     Q = np.atleast_2d(np.asarray(q, dtype=np.float64))
     if Q.shape[1] != chain.nq:
-        raise ShapeError(f"the joint trajectory must have {chain.nq} columns ({', '.join(chain.joint_names)}), "
-                         f"got shape {Q.shape}")
+        raise ShapeError(
+            f"the joint trajectory must have {chain.nq} columns ({', '.join(chain.joint_names)}), got shape {Q.shape}"
+        )
     return Q
 
 
-def simulate_circle(poses=None, q=None, *, frame: str = "root", tip: str = "r_hand", tree: Tree | None = None,
-                    model: str = "dh", gravity: bool = True, gravity_compensation: bool = True,
-                    move_time: float = 0.4, hold_time: float = 0.6, log_every: int = 5, sim=None,
-                    **sim_options) -> CircleRun:
+def simulate_circle(
+    poses=None,
+    q=None,
+    *,
+    frame: str = "root",
+    tip: str = "r_hand",
+    tree: Tree | None = None,
+    model: str = "dh",
+    gravity: bool = True,
+    gravity_compensation: bool = True,
+    move_time: float = 0.4,
+    hold_time: float = 0.6,
+    log_every: int = 5,
+    sim=None,
+    **sim_options,
+) -> CircleRun:
     """Run a circle's joint trajectory on the simulated iCub (servos and dynamics) and compare.
 
     Args:
@@ -204,12 +226,25 @@ def simulate_circle(poses=None, q=None, *, frame: str = "root", tip: str = "r_ha
     kinematic = chain.fk(Q)[:, :3, 3]
     commanded = chain.fk(log.q_cmd)[:, :3, 3]
     return CircleRun(
-        frame=frame, tip=tip, model=model, targets=poses[:, :3, 3], q=Q, joint_names=chain.joint_names,
-        kinematic=kinematic, simulated=simulated, settle_error=np.linalg.norm(simulated - kinematic, axis=1),
+        frame=frame,
+        tip=tip,
+        model=model,
+        targets=poses[:, :3, 3],
+        q=Q,
+        joint_names=chain.joint_names,
+        kinematic=kinematic,
+        simulated=simulated,
+        settle_error=np.linalg.norm(simulated - kinematic, axis=1),
         target_error=np.linalg.norm(kinematic - poses[:, :3, 3], axis=1),
-        tracking_error=np.linalg.norm(log.tips[tip][:, :3, 3] - commanded, axis=1), settle_times=np.array(settle),
-        gravity=sim.gravity, gravity_compensation=sim.gravity_compensation, move_time=move_time,
-        hold_time=hold_time, log=log, sim=sim)
+        tracking_error=np.linalg.norm(log.tips[tip][:, :3, 3] - commanded, axis=1),
+        settle_times=np.array(settle),
+        gravity=sim.gravity,
+        gravity_compensation=sim.gravity_compensation,
+        move_time=move_time,
+        hold_time=hold_time,
+        log=log,
+        sim=sim,
+    )
 
 
 @dataclass
@@ -234,9 +269,19 @@ class StepResponse:
     gravity_compensation: bool
 
 
-def step_response(q_to=None, q_from=None, *, frame: str = "root", tip: str = "r_hand", gravity: bool = True,
-                  gravity_compensation: bool = True, duration: float = 2.0, band: float | None = None,
-                  sim=None, tree: Tree | None = None) -> StepResponse:
+def step_response(
+    q_to=None,
+    q_from=None,
+    *,
+    frame: str = "root",
+    tip: str = "r_hand",
+    gravity: bool = True,
+    gravity_compensation: bool = True,
+    duration: float = 2.0,
+    band: float | None = None,
+    sim=None,
+    tree: Tree | None = None,
+) -> StepResponse:
     """Command a step from rest at ``q_from`` to ``q_to`` (full q or ``{joint: value}``) and measure it.
 
     Defaults: from ``clip(neutral())`` (zeros clipped into the limits) to
@@ -269,9 +314,17 @@ def step_response(q_to=None, q_from=None, *, frame: str = "root", tip: str = "r_
     settling = float(t[outside[-1] + 1]) if len(outside) else 0.0
     u = (final - start) / max(np.linalg.norm(final - start), 1e-12)
     overshoot = float(max(0.0, np.max((pts - final) @ u)))
-    return StepResponse(t=t, error=np.linalg.norm(pts - goal, axis=1), step=step, band=band, settling_time=settling,
-                        steady_state_error=float(np.linalg.norm(final - goal)), overshoot=overshoot,
-                        gravity=sim.gravity, gravity_compensation=sim.gravity_compensation)
+    return StepResponse(
+        t=t,
+        error=np.linalg.norm(pts - goal, axis=1),
+        step=step,
+        band=band,
+        settling_time=settling,
+        steady_state_error=float(np.linalg.norm(final - goal)),
+        overshoot=overshoot,
+        gravity=sim.gravity,
+        gravity_compensation=sim.gravity_compensation,
+    )
 
 
 # --- plots ----------------------------------------------------------------------------------------------
@@ -300,28 +353,49 @@ def plot_circle(*runs: CircleRun, labels: Sequence[str] | None = None):
     frame = runs[0].frame
     h, v, flip = _plane_axes(frame)
     names = ("x", "y", "z")
-    labels = list(labels) if labels is not None else [
-        f"{r.model}, gravity {'compensated' if r.gravity_compensation else ('on' if r.gravity else 'off')}"
-        for r in runs]
+    labels = (
+        list(labels)
+        if labels is not None
+        else [
+            f"{r.model}, gravity {'compensated' if r.gravity_compensation else ('on' if r.gravity else 'off')}"
+            for r in runs
+        ]
+    )
     fig = _figure(11.0, 5.6)
     ax, ax2 = fig.subplots(1, 2, width_ratios=(1.1, 1.0))
     T = runs[0].targets
     loop = np.r_[T, T[:1]]
     ax.plot(loop[:, h], loop[:, v], color="gold", lw=3, alpha=0.7, label="circle")
     ax.plot(T[:, h], T[:, v], "s", mfc="none", mec="k", ms=8, label="input points")
-    ax.plot(runs[0].kinematic[:, h], runs[0].kinematic[:, v], "o", color="tab:red", ms=4,
-            label="kinematic model (icubkin FK)")
+    ax.plot(
+        runs[0].kinematic[:, h],
+        runs[0].kinematic[:, v],
+        "o",
+        color="tab:red",
+        ms=4,
+        label="kinematic model (icubkin FK)",
+    )
     markers = "x+1234"
     for k, (r, lab) in enumerate(zip(runs, labels)):
-        ax.plot(r.simulated[:, h], r.simulated[:, v], markers[k % len(markers)], ms=8, mew=1.6,
-                label=f"simulated: {lab}")
+        ax.plot(
+            r.simulated[:, h], r.simulated[:, v], markers[k % len(markers)], ms=8, mew=1.6, label=f"simulated: {lab}"
+        )
         idx = np.linspace(0, len(r.log.t) - 1, min(len(r.log.t), 4000)).astype(int)
         trace = r.log.tips[r.tip][idx, :3, 3]
         ax.plot(trace[:, h], trace[:, v], lw=0.6, alpha=0.5, color=ax.lines[-1].get_color())
-        ax2.plot(np.arange(len(r.settle_error)), r.settle_error * 1e3, "-" + markers[k % len(markers)],
-                 label=f"simulated - kinematic: {lab}")
-    ax2.plot(np.arange(len(runs[0].target_error)), runs[0].target_error * 1e3, "--", color="k",
-             label="kinematic - input point (IK)")
+        ax2.plot(
+            np.arange(len(r.settle_error)),
+            r.settle_error * 1e3,
+            "-" + markers[k % len(markers)],
+            label=f"simulated - kinematic: {lab}",
+        )
+    ax2.plot(
+        np.arange(len(runs[0].target_error)),
+        runs[0].target_error * 1e3,
+        "--",
+        color="k",
+        label="kinematic - input point (IK)",
+    )
     ax.set_xlabel(f"{names[h]} [m] ({frame} frame)")
     ax.set_ylabel(f"{names[v]} [m] ({frame} frame)")
     ax.set_aspect("equal", adjustable="datalim")
@@ -339,16 +413,23 @@ def plot_circle(*runs: CircleRun, labels: Sequence[str] | None = None):
     return fig
 
 
-def plot_step(*responses: StepResponse, labels: Sequence[str] | None = None, frame: str = "root",
-              tip: str = "r_hand"):
+def plot_step(*responses: StepResponse, labels: Sequence[str] | None = None, frame: str = "root", tip: str = "r_hand"):
     """Hand distance to the kinematic target over time after a commanded step (metres, log scale)."""
     fig = _figure(7.0, 4.2)
     ax = fig.subplots()
-    labels = list(labels) if labels is not None else [
-        f"gravity {'compensated' if r.gravity_compensation else ('on' if r.gravity else 'off')}" for r in responses]
+    labels = (
+        list(labels)
+        if labels is not None
+        else [
+            f"gravity {'compensated' if r.gravity_compensation else ('on' if r.gravity else 'off')}" for r in responses
+        ]
+    )
     for r, lab in zip(responses, labels):
-        line, = ax.semilogy(r.t, np.maximum(r.error, 1e-9), label=f"{lab}: settles in {r.settling_time:.3f} s, "
-                            f"steady-state {r.steady_state_error * 1e3:.3g} mm")
+        (line,) = ax.semilogy(
+            r.t,
+            np.maximum(r.error, 1e-9),
+            label=f"{lab}: settles in {r.settling_time:.3f} s, steady-state {r.steady_state_error * 1e3:.3g} mm",
+        )
         ax.axvline(r.settling_time, color=line.get_color(), ls=":", lw=1)
     ax.axhline(1e-3, color="k", ls="--", lw=0.8, label="1 mm")
     ax.set_xlabel("time since the step [s]")

@@ -23,19 +23,22 @@ def save_gif(frames, path, fps: float = 15.0) -> Path:
     """Write RGB frames (each (H, W, 3) uint8) as a looping GIF (Pillow; 128 colours per frame)."""
     from PIL import Image
 
-    frames = [Image.fromarray(np.asarray(f, dtype=np.uint8)).quantize(128, method=Image.Quantize.FASTOCTREE)
-              for f in frames]
+    frames = [
+        Image.fromarray(np.asarray(f, dtype=np.uint8)).quantize(128, method=Image.Quantize.FASTOCTREE) for f in frames
+    ]
     if not frames:
         raise ValueError("no frames to write")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=round(1000.0 / fps), loop=0,
-                   optimize=True, disposal=1)
+    frames[0].save(
+        path, save_all=True, append_images=frames[1:], duration=round(1000.0 / fps), loop=0, optimize=True, disposal=1
+    )
     return path
 
 
-def render_pose(sim, q=None, path=None, *, camera: str = "front", width: int = 640, height: int = 480,
-                markers=()) -> np.ndarray:
+def render_pose(
+    sim, q=None, path=None, *, camera: str = "front", width: int = 640, height: int = 480, markers=()
+) -> np.ndarray:
     """Render ``sim`` at ``q`` (default: as it is); write a PNG when ``path`` is given."""
     if q is not None:
         sim.set_q_kinematic(q)
@@ -45,8 +48,20 @@ def render_pose(sim, q=None, path=None, *, camera: str = "front", width: int = 6
     return img
 
 
-def render_log(sim, log, path=None, *, camera: str = "front", width: int = 480, height: int = 360, fps: float = 12.0,
-               speed: float = 2.0, markers=(), trace: str | None = None, shadows: bool = False) -> list[np.ndarray]:
+def render_log(
+    sim,
+    log,
+    path=None,
+    *,
+    camera: str = "front",
+    width: int = 480,
+    height: int = 360,
+    fps: float = 12.0,
+    speed: float = 2.0,
+    markers=(),
+    trace: str | None = None,
+    shadows: bool = False,
+) -> list[np.ndarray]:
     """Replay a :class:`~icubkin.sim.SimLog` (its MuJoCo states) into frames; a GIF when ``path`` is given.
 
     ``speed``: simulated seconds per second of animation. ``trace``: a logged tip whose path so far
@@ -63,7 +78,7 @@ def render_log(sim, log, path=None, *, camera: str = "front", width: int = 480, 
             sim.mujoco.mj_kinematics(sim.model, sim.data)
             extra = list(markers)
             if trace is not None:
-                extra += [(p, (0.1, 0.35, 0.9, 1.0), 0.004) for p in log.tips[trace][: r + 1: 25, :3, 3]]
+                extra += [(p, (0.1, 0.35, 0.9, 1.0), 0.004) for p in log.tips[trace][: r + 1 : 25, :3, 3]]
             frames.append(sim.render(camera, width, height, extra, shadows))
     finally:
         sim.data.qpos[:], sim.data.qvel[:] = saved

@@ -44,7 +44,7 @@ def qpos_from_q(tree: Tree, q, model) -> np.ndarray:
     if tree.floating_base:
         x, y, z, w = spatial.to_quat(_base_pose(q[:6]))
         adr = model.joint(mjcf.FREE_JOINT).qposadr[0]
-        qpos[adr:adr + 7] = [q[0], q[1], q[2], w, x, y, z]
+        qpos[adr : adr + 7] = [q[0], q[1], q[2], w, x, y, z]
         start = 6
     for k in range(start, tree.nq):
         qpos[model.joint(tree.joint_names[k]).qposadr[0]] = q[k]
@@ -58,9 +58,9 @@ def q_from_qpos(tree: Tree, qpos, model) -> np.ndarray:
     start = 0
     if tree.floating_base:
         adr = model.joint(mjcf.FREE_JOINT).qposadr[0]
-        w, x, y, z = qpos[adr + 3:adr + 7]
+        w, x, y, z = qpos[adr + 3 : adr + 7]
         roll, pitch, yaw = spatial.to_rpy(spatial.from_quat([x, y, z, w]))
-        q[:6] = [*qpos[adr:adr + 3], yaw, pitch, roll]
+        q[:6] = [*qpos[adr : adr + 3], yaw, pitch, roll]
         start = 6
     for k in range(start, tree.nq):
         q[k] = qpos[model.joint(tree.joint_names[k]).qposadr[0]]
@@ -93,10 +93,18 @@ class SimLog:
         """Everything as a compressed ``.npz`` (tips as ``tip_<name>``)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        np.savez_compressed(path, t=self.t, joint_names=np.array(self.joint_names), q=self.q, q_cmd=self.q_cmd,
-                            qpos=self.qpos, frame=self.frame, gravity=self.gravity,
-                            gravity_compensation=self.gravity_compensation,
-                            **{f"tip_{k}": v for k, v in self.tips.items()})
+        np.savez_compressed(
+            path,
+            t=self.t,
+            joint_names=np.array(self.joint_names),
+            q=self.q,
+            q_cmd=self.q_cmd,
+            qpos=self.qpos,
+            frame=self.frame,
+            gravity=self.gravity,
+            gravity_compensation=self.gravity_compensation,
+            **{f"tip_{k}": v for k, v in self.tips.items()},
+        )
         return path
 
 
@@ -117,9 +125,17 @@ class Simulation:
         mjcf_options: passed to :func:`icubkin.io.mjcf.to_mjcf` (``bandwidth``, ``timestep``, ...).
     """
 
-    def __init__(self, tree: Tree | None = None, *, frame: str = "root", floating_base: bool = False,
-                 gravity: bool = True, gravity_compensation: bool | None = None, xml: str | None = None,
-                 **mjcf_options):
+    def __init__(
+        self,
+        tree: Tree | None = None,
+        *,
+        frame: str = "root",
+        floating_base: bool = False,
+        gravity: bool = True,
+        gravity_compensation: bool | None = None,
+        xml: str | None = None,
+        **mjcf_options,
+    ):
         self.mujoco = mj = import_mujoco()
         if tree is None:
             from ..robots.icub import icub
@@ -175,8 +191,10 @@ class Simulation:
             return self.tree.q_from_dict(q, default=base)
         q = np.asarray(q, dtype=np.float64)
         if q.shape != (self.tree.nq,):
-            raise ShapeError(f"q must have shape ({self.tree.nq},) ({', '.join(self.tree.joint_names)}) "
-                             f"or be a {{joint: value}} mapping, got shape {q.shape}")
+            raise ShapeError(
+                f"q must have shape ({self.tree.nq},) ({', '.join(self.tree.joint_names)}) "
+                f"or be a {{joint: value}} mapping, got shape {q.shape}"
+            )
         return q
 
     @property
@@ -199,7 +217,7 @@ class Simulation:
         q = self._full_q(q)
         self.data.qpos[:] = qpos_from_q(self.tree, q, self.model)
         self.data.qvel[:] = 0.0
-        self.data.ctrl[self._act] = q[len(q) - len(self.servo_joints):]
+        self.data.ctrl[self._act] = q[len(q) - len(self.servo_joints) :]
         self.mujoco.mj_forward(self.model, self.data)
 
     def set_q_kinematic(self, q) -> None:
@@ -218,7 +236,7 @@ class Simulation:
                 self.data.ctrl[self._act[self.servo_joints.index(name)]] = float(v)
             return
         q = self._full_q(q)
-        self.data.ctrl[self._act] = q[len(q) - len(self.servo_joints):]
+        self.data.ctrl[self._act] = q[len(q) - len(self.servo_joints) :]
 
     # --- dynamics ------------------------------------------------------------------------------
     def step(self, n: int = 1) -> None:
@@ -252,8 +270,16 @@ class Simulation:
         return spatial.frame(self.data.xmat[ids].reshape(-1, 3, 3), self.data.xpos[ids])
 
     # --- trajectories --------------------------------------------------------------------------
-    def run_trajectory(self, times, q_waypoints, joint_names: Sequence[str] | None = None, *,
-                       tips: Sequence[str] = ("r_hand",), log_every: int = 1, start_at_first: bool = True) -> SimLog:
+    def run_trajectory(
+        self,
+        times,
+        q_waypoints,
+        joint_names: Sequence[str] | None = None,
+        *,
+        tips: Sequence[str] = ("r_hand",),
+        log_every: int = 1,
+        start_at_first: bool = True,
+    ) -> SimLog:
         """Command a piecewise-linear joint trajectory and log what happened.
 
         Args:
@@ -306,13 +332,22 @@ class Simulation:
             self.step()
             if k % log_every == 0 or k == nsteps:
                 record()
-        return SimLog(t=np.array(rows["t"]), joint_names=names, q=np.array(rows["q"]), q_cmd=np.array(rows["q_cmd"]),
-                      tips={t: np.array(v) for t, v in poses.items()}, qpos=np.array(rows["qpos"]), frame=self.frame,
-                      gravity=self.gravity, gravity_compensation=self.gravity_compensation)
+        return SimLog(
+            t=np.array(rows["t"]),
+            joint_names=names,
+            q=np.array(rows["q"]),
+            q_cmd=np.array(rows["q_cmd"]),
+            tips={t: np.array(v) for t, v in poses.items()},
+            qpos=np.array(rows["qpos"]),
+            frame=self.frame,
+            gravity=self.gravity,
+            gravity_compensation=self.gravity_compensation,
+        )
 
     # --- rendering -----------------------------------------------------------------------------
-    def render(self, camera: str = "front", width: int = 640, height: int = 480, markers=(),
-               shadows: bool = True) -> np.ndarray:
+    def render(
+        self, camera: str = "front", width: int = 640, height: int = 480, markers=(), shadows: bool = True
+    ) -> np.ndarray:
         """An RGB image (height, width, 3) uint8 of the current state, offscreen.
 
         ``camera``: a camera of the file (``front``, ``side``, ``close``). ``markers``: extra spheres
@@ -338,8 +373,14 @@ class Simulation:
         for pos, rgba, radius in markers:
             if scn.ngeom >= scn.maxgeom:
                 break
-            mj.mjv_initGeom(scn.geoms[scn.ngeom], mj.mjtGeom.mjGEOM_SPHERE, np.array([radius, 0, 0], float),
-                            np.asarray(pos, float), np.eye(3).ravel(), np.asarray(rgba, np.float32))
+            mj.mjv_initGeom(
+                scn.geoms[scn.ngeom],
+                mj.mjtGeom.mjGEOM_SPHERE,
+                np.array([radius, 0, 0], float),
+                np.asarray(pos, float),
+                np.eye(3).ravel(),
+                np.asarray(rgba, np.float32),
+            )
             scn.ngeom += 1
         return r.render().copy()
 
@@ -349,5 +390,7 @@ class Simulation:
         self._renderers.clear()
 
     def __repr__(self) -> str:
-        return (f"Simulation({self.tree!r}, frame {self.frame!r}, {len(self.servo_joints)} servos, "
-                f"gravity {'on' if self.gravity else 'off'}, compensation {'on' if self.gravity_compensation else 'off'})")
+        return (
+            f"Simulation({self.tree!r}, frame {self.frame!r}, {len(self.servo_joints)} servos, "
+            f"gravity {'on' if self.gravity else 'off'}, compensation {'on' if self.gravity_compensation else 'off'})"
+        )

@@ -58,8 +58,12 @@ DOC = find_doc()
 FRAME = "webots"
 TIPS = ("r_hand", "l_hand", "r_foot", "l_foot", "r_eye", "l_eye")
 N_RANDOM, SEED = 1000, 0
-LABEL = {"printed": "as printed", "corrected": "typos fixed", "corrected_axes": "typos fixed + DH axes",
-         "dh": "DH geometry"}
+LABEL = {
+    "printed": "as printed",
+    "corrected": "typos fixed",
+    "corrected_axes": "typos fixed + DH axes",
+    "dh": "DH geometry",
+}
 
 
 def _angle(Ra, Rb) -> np.ndarray:
@@ -107,9 +111,13 @@ def joint_points() -> list[dict]:
             ax = np.asarray(nodes[v][name].axis, dtype=float)
             ax = ax / np.linalg.norm(ax)
             dot = float(ax @ a)
-            row[v] = {"node": p * 1e3, "to_line": float(np.linalg.norm(np.cross(p - o, a))) * 1e3,
-                      "to_point": float(np.linalg.norm(p - o)) * 1e3,
-                      "angle": float(np.degrees(np.arccos(min(1.0, abs(dot))))), "sign": dot > 0}
+            row[v] = {
+                "node": p * 1e3,
+                "to_line": float(np.linalg.norm(np.cross(p - o, a))) * 1e3,
+                "to_point": float(np.linalg.norm(p - o)) * 1e3,
+                "angle": float(np.degrees(np.arccos(min(1.0, abs(dot))))),
+                "sign": dot > 0,
+            }
         rows.append(row)
     return rows
 
@@ -130,8 +138,15 @@ def random_errors(n: int = N_RANDOM, seed: int = SEED) -> dict:
         Tv = wb.webots_tree(v, FRAME).fk_all(Q)[:, idx]
         e = np.linalg.norm(Tv[..., :3, 3] - Td[..., :3, 3], axis=-1) * 1e3
         ang = _angle(Tv[..., :3, :3], Td[..., :3, :3])
-        out[v] = {t: (float(np.median(e[:, k])), float(np.percentile(e[:, k], 95)), float(e[:, k].max()),
-                      float(ang[:, k].max())) for k, t in enumerate(TIPS)}
+        out[v] = {
+            t: (
+                float(np.median(e[:, k])),
+                float(np.percentile(e[:, k], 95)),
+                float(e[:, k].max()),
+                float(ang[:, k].max()),
+            )
+            for k, t in enumerate(TIPS)
+        }
     return out
 
 
@@ -142,8 +157,17 @@ def joint_sweeps(variant: str = "printed", steps: int = 41) -> list[tuple[str, f
     zero = dh.clip(dh.neutral())
     rows = []
     names = ["torso_pitch", "torso_roll", "torso_yaw"] + [
-        j for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup", "wrist_pitch",
-                    "wrist_yaw")]
+        j
+        for j in (
+            "shoulder_pitch",
+            "shoulder_roll",
+            "shoulder_yaw",
+            "elbow",
+            "wrist_prosup",
+            "wrist_pitch",
+            "wrist_yaw",
+        )
+    ]
     for j in names:
         worst = []
         for side in ("r", "l"):
@@ -189,19 +213,29 @@ def circle_errors(tip: str = "r_hand") -> dict:
     """The same joint trajectory (IK of the DH model, torso frozen) drawn by each variant, in millimetres."""
     poses, Q, chain, results = _circle(tip)
     dh = icub(frame=FRAME)
-    full = dh.embed(Q, chain.joint_names)   # the other joints at clip(neutral())
+    full = dh.embed(Q, chain.joint_names)  # the other joints at clip(neutral())
     ref = dh.fk(full, tip)[:, :3, 3]
     c0, r0, n0 = _fit(ref)
-    out = {"points": len(Q), "ik_ok": all(bool(r.success) for r in results),
-           "ik_err": max(float(r.pos_error) for r in results) * 1e3, "centre": c0 * 1e3, "radius": r0 * 1e3,
-           "target_radius": float(np.linalg.norm(poses[0, :3, 3] - poses[:, :3, 3].mean(0))) * 1e3, "variants": {}}
+    out = {
+        "points": len(Q),
+        "ik_ok": all(bool(r.success) for r in results),
+        "ik_err": max(float(r.pos_error) for r in results) * 1e3,
+        "centre": c0 * 1e3,
+        "radius": r0 * 1e3,
+        "target_radius": float(np.linalg.norm(poses[0, :3, 3] - poses[:, :3, 3].mean(0))) * 1e3,
+        "variants": {},
+    }
     for v in wb.VARIANTS:
         pts = wb.webots_tree(v, FRAME).fk(full, tip)[:, :3, 3]
         c, r, nrm = _fit(pts)
         e = np.linalg.norm(pts - ref, axis=1) * 1e3
-        out["variants"][v] = {"offset": (c - c0) * 1e3, "radius": r * 1e3, "mean": float(e.mean()),
-                              "max": float(e.max()),
-                              "tilt": float(np.degrees(np.arccos(min(1.0, abs(float(nrm @ n0))))))}
+        out["variants"][v] = {
+            "offset": (c - c0) * 1e3,
+            "radius": r * 1e3,
+            "mean": float(e.mean()),
+            "max": float(e.max()),
+            "tilt": float(np.degrees(np.arccos(min(1.0, abs(float(nrm @ n0)))))),
+        }
     return out
 
 
@@ -211,20 +245,30 @@ def simulated_circles(tip: str = "r_hand") -> dict:
 
     poses, Q, _, _ = _circle(tip)
     out = {}
-    for v, tree in (("DH model", None), ("Webots model as printed", wb.webots_tree("printed", FRAME)),
-                    ("Webots model, typos fixed", wb.webots_tree("corrected", FRAME))):
+    for v, tree in (
+        ("DH model", None),
+        ("Webots model as printed", wb.webots_tree("printed", FRAME)),
+        ("Webots model, typos fixed", wb.webots_tree("corrected", FRAME)),
+    ):
         run = simulate_circle(poses, Q, frame=FRAME, tip=tip, tree=tree, model=v)
         s = run.summary()
-        out[v] = {"max": s["settle_error_max_m"] * 1e3, "mean": s["settle_error_mean_m"] * 1e3,
-                  "offset": s["centre_offset_m"] * 1e3, "radius": s["radius_simulated_m"] * 1e3}
+        out[v] = {
+            "max": s["settle_error_max_m"] * 1e3,
+            "mean": s["settle_error_mean_m"] * 1e3,
+            "offset": s["centre_offset_m"] * 1e3,
+            "radius": s["radius_simulated_m"] * 1e3,
+        }
         run.sim.close()
     return out
 
 
 # --- the blocks ----------------------------------------------------------------------------------------
 def _block_joints() -> str:
-    lines = ["| joint | printed node (Webots, mm) | printed: to DH line (mm) | printed: axis angle (deg) | "
-             "typos fixed: to DH line (mm) | typos fixed: axis angle (deg) |", "|---|---|---:|---:|---:|---:|"]
+    lines = [
+        "| joint | printed node (Webots, mm) | printed: to DH line (mm) | printed: axis angle (deg) | "
+        "typos fixed: to DH line (mm) | typos fixed: axis angle (deg) |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
     for r in joint_points():
         p, c = r["printed"], r["corrected"]
 
@@ -233,16 +277,22 @@ def _block_joints() -> str:
             return _bold(txt, x["angle"] > 0.5 or not x["sign"])
 
         node = "(" + ", ".join(_fmt(v, 2) for v in p["node"]) + ")"
-        lines.append(f"| {r['joint']} | {node} | {_bold(_fmt(p['to_line'], 2), p['to_line'] > 1)} | {ang(p)} | "
-                     f"{_bold(_fmt(c['to_line'], 2), c['to_line'] > 1)} | {ang(c)} |")
+        lines.append(
+            f"| {r['joint']} | {node} | {_bold(_fmt(p['to_line'], 2), p['to_line'] > 1)} | {ang(p)} | "
+            f"{_bold(_fmt(c['to_line'], 2), c['to_line'] > 1)} | {ang(c)} |"
+        )
     return "\n".join(lines)
 
 
 def _block_random() -> str:
     data = random_errors()
-    lines = [f"{N_RANDOM} configurations drawn uniformly within the joint limits (`sample_q(seed={SEED})`); "
-             "position error median / 95th percentile / max (mm), orientation error max (deg).", "",
-             "| model | " + " | ".join(TIPS) + " |", "|---|" + "---:|" * len(TIPS)]
+    lines = [
+        f"{N_RANDOM} configurations drawn uniformly within the joint limits (`sample_q(seed={SEED})`); "
+        "position error median / 95th percentile / max (mm), orientation error max (deg).",
+        "",
+        "| model | " + " | ".join(TIPS) + " |",
+        "|---|" + "---:|" * len(TIPS),
+    ]
     for v in wb.VARIANTS:
         cells = [f"{_fmt(a)} / {_fmt(b)} / {_fmt(c)}; {_fmt(d)}°" for a, b, c, d in (data[v][t] for t in TIPS)]
         lines.append(f"| {v} ({LABEL[v]}) | " + " | ".join(cells) + " |")
@@ -265,24 +315,33 @@ def _block_circle() -> str:
         d = circle_errors(tip)
         c = ", ".join(_fmt(x) for x in d["centre"])
         err = "below 0.01 mm" if d["ik_err"] < 0.01 else f"up to {_fmt(d['ik_err'], 2)} mm"
-        out += [f"**{tip}**: {d['points']} points, radius {_fmt(d['target_radius'])} mm, centre ({c}) mm; "
-                f"IK of the DH model {'converged at every point' if d['ik_ok'] else 'FAILED at some points'} "
-                f"(position errors {err}); "
-                f"the DH model draws radius {_fmt(d['radius'])} mm.",
-                "", "| model | centre offset (x, y, z) (mm) | offset (mm) | radius (mm) | plane tilt (deg) | "
-                "point error mean / max (mm) |", "|---|---|---:|---:|---:|---:|"]
+        out += [
+            f"**{tip}**: {d['points']} points, radius {_fmt(d['target_radius'])} mm, centre ({c}) mm; "
+            f"IK of the DH model {'converged at every point' if d['ik_ok'] else 'FAILED at some points'} "
+            f"(position errors {err}); "
+            f"the DH model draws radius {_fmt(d['radius'])} mm.",
+            "",
+            "| model | centre offset (x, y, z) (mm) | offset (mm) | radius (mm) | plane tilt (deg) | "
+            "point error mean / max (mm) |",
+            "|---|---|---:|---:|---:|---:|",
+        ]
         for v, r in d["variants"].items():
             off = "(" + ", ".join(_fmt(x) for x in r["offset"]) + ")"
-            out.append(f"| {v} ({LABEL[v]}) | {off} | {_fmt(float(np.linalg.norm(r['offset'])))} | "
-                       f"{_fmt(r['radius'])} | {_fmt(r['tilt'])} | {_fmt(r['mean'])} / {_fmt(r['max'])} |")
+            out.append(
+                f"| {v} ({LABEL[v]}) | {off} | {_fmt(float(np.linalg.norm(r['offset'])))} | "
+                f"{_fmt(r['radius'])} | {_fmt(r['tilt'])} | {_fmt(r['mean'])} / {_fmt(r['max'])} |"
+            )
         out.append("")
     return "\n".join(out).rstrip()
 
 
 def _block_simulated() -> str:
     d = simulated_circles("r_hand")
-    lines = ["| simulated robot | hand after settling vs DH kinematics: mean / max (mm) | centre offset (mm) | "
-             "radius (mm) |", "|---|---:|---:|---:|"]
+    lines = [
+        "| simulated robot | hand after settling vs DH kinematics: mean / max (mm) | centre offset (mm) | "
+        "radius (mm) |",
+        "|---|---:|---:|---:|",
+    ]
     for v, r in d.items():
         lines.append(f"| {v} | {r['mean']:.2f} / {r['max']:.2f} | {r['offset']:.2f} | {r['radius']:.2f} |")
     return "\n".join(lines)
@@ -295,40 +354,52 @@ def _block_verdict() -> str:
     p, c, ca = data["printed"], data["corrected"], data["corrected_axes"]
     big = sorted(sweeps, key=lambda j: -sweeps[j][0])[:2]
     fig = seed_figures("printed")
-    return "\n".join([
-        f"- **The right hand of the printed model is off by {_fmt(p['r_hand'][0])} mm (median) and up to "
-        f"{_fmt(p['r_hand'][2])} mm** over random configurations, its orientation by up to {_fmt(p['r_hand'][3])}°. "
-        f"Appendix B's right arm has no typo that matters (the 0.45 mm of the shoulder's x): fixing the typos leaves "
-        f"it at {_fmt(c['r_hand'][0])} / {_fmt(c['r_hand'][2])} mm.",
-        f"- **The cause is the shoulder axes.** Moved alone, {big[0]} and {big[1]} put the right hand "
-        f"{_fmt(sweeps[big[0]][0])} and {_fmt(sweeps[big[1]][0])} mm off; every other joint moved alone stays "
-        f"below {_fmt(max(v[0] for j, v in sweeps.items() if j not in big))} mm. Appendix B turns the shoulder "
-        f"pitch and roll about the body's axes, the DH model (and the iCub) about axes tilted by 15°. With the DH "
-        f"axes (`corrected_axes`) the hands agree to {_fmt(ca['r_hand'][2])} mm (the hand-read coordinates).",
-        f"- **The seed's tests could not see it**: Figures 6.1 and 6.2 move only the elbows, whose axes agree, "
-        f"with the shoulders at 0 where a tilted axis makes no difference ({_fmt(fig[0][2], 2)} and "
-        f"{_fmt(fig[1][2], 2)} mm). The circle moves the shoulder: the same joint trajectory draws the right-hand "
-        f"circle {_fmt(float(np.linalg.norm(circ['printed']['offset'])))} mm away from the DH model's "
-        f"(radius {_fmt(circ['printed']['radius'])} mm, plane tilted {_fmt(circ['printed']['tilt'])}°, points up to "
-        f"{_fmt(circ['printed']['max'])} mm off). That is the seed's \"circle at the wrong place\": a model "
-        f"mismatch, not a control bug.",
-        f"- **The left arm is worse as printed** ({_fmt(p['l_hand'][0])} mm median, {_fmt(p['l_hand'][2])} mm max, "
-        f"{_fmt(p['l_hand'][3])}°): its shoulder yaw turns about the fore-aft axis and its forearm the wrong way "
-        f"(docs/appendix_b.md, items 5 and 6). Fixed, it behaves like the right arm.",
-        f"- **Feet**: {_fmt(p['r_foot'][2])} mm at most, from the legs' 240 and 220 mm (DH: 223.6 and 213 mm); "
-        f"the leg axes agree, so the error never grows beyond its q = 0 value. **Eyes**: "
-        f"{_fmt(p['r_eye'][2])} mm as printed (the neck pitch translation's decimal point), "
-        f"{_fmt(c['r_eye'][2])} mm with the typos fixed (the DH model's head is itself built from Appendix B's "
-        f"coordinates, so this only checks the typos).",
-        "- **The construction itself is sound**: the same servo-node construction fed the DH model's joint points "
-        "and axes (`dh`) reproduces it "
-        + ("to rounding (below 1e-9 mm)" if max(v[2] for v in data["dh"].values()) < 1e-9 else
-           f"only to {max(v[2] for v in data['dh'].values()):.1e} mm") + ", so every difference above is in the data.",
-    ])
+    return "\n".join(
+        [
+            f"- **The right hand of the printed model is off by {_fmt(p['r_hand'][0])} mm (median) and up to "
+            f"{_fmt(p['r_hand'][2])} mm** over random configurations, its orientation by up to {_fmt(p['r_hand'][3])}°. "
+            f"Appendix B's right arm has no typo that matters (the 0.45 mm of the shoulder's x): fixing the typos leaves "
+            f"it at {_fmt(c['r_hand'][0])} / {_fmt(c['r_hand'][2])} mm.",
+            f"- **The cause is the shoulder axes.** Moved alone, {big[0]} and {big[1]} put the right hand "
+            f"{_fmt(sweeps[big[0]][0])} and {_fmt(sweeps[big[1]][0])} mm off; every other joint moved alone stays "
+            f"below {_fmt(max(v[0] for j, v in sweeps.items() if j not in big))} mm. Appendix B turns the shoulder "
+            f"pitch and roll about the body's axes, the DH model (and the iCub) about axes tilted by 15°. With the DH "
+            f"axes (`corrected_axes`) the hands agree to {_fmt(ca['r_hand'][2])} mm (the hand-read coordinates).",
+            f"- **The seed's tests could not see it**: Figures 6.1 and 6.2 move only the elbows, whose axes agree, "
+            f"with the shoulders at 0 where a tilted axis makes no difference ({_fmt(fig[0][2], 2)} and "
+            f"{_fmt(fig[1][2], 2)} mm). The circle moves the shoulder: the same joint trajectory draws the right-hand "
+            f"circle {_fmt(float(np.linalg.norm(circ['printed']['offset'])))} mm away from the DH model's "
+            f"(radius {_fmt(circ['printed']['radius'])} mm, plane tilted {_fmt(circ['printed']['tilt'])}°, points up to "
+            f'{_fmt(circ["printed"]["max"])} mm off). That is the seed\'s "circle at the wrong place": a model '
+            f"mismatch, not a control bug.",
+            f"- **The left arm is worse as printed** ({_fmt(p['l_hand'][0])} mm median, {_fmt(p['l_hand'][2])} mm max, "
+            f"{_fmt(p['l_hand'][3])}°): its shoulder yaw turns about the fore-aft axis and its forearm the wrong way "
+            f"(docs/appendix_b.md, items 5 and 6). Fixed, it behaves like the right arm.",
+            f"- **Feet**: {_fmt(p['r_foot'][2])} mm at most, from the legs' 240 and 220 mm (DH: 223.6 and 213 mm); "
+            f"the leg axes agree, so the error never grows beyond its q = 0 value. **Eyes**: "
+            f"{_fmt(p['r_eye'][2])} mm as printed (the neck pitch translation's decimal point), "
+            f"{_fmt(c['r_eye'][2])} mm with the typos fixed (the DH model's head is itself built from Appendix B's "
+            f"coordinates, so this only checks the typos).",
+            "- **The construction itself is sound**: the same servo-node construction fed the DH model's joint points "
+            "and axes (`dh`) reproduces it "
+            + (
+                "to rounding (below 1e-9 mm)"
+                if max(v[2] for v in data["dh"].values()) < 1e-9
+                else f"only to {max(v[2] for v in data['dh'].values()):.1e} mm"
+            )
+            + ", so every difference above is in the data.",
+        ]
+    )
 
 
-BLOCKS = {"joints": _block_joints, "random": _block_random, "sweeps": _block_sweeps, "circle": _block_circle,
-          "simulated": _block_simulated, "verdict": _block_verdict}
+BLOCKS = {
+    "joints": _block_joints,
+    "random": _block_random,
+    "sweeps": _block_sweeps,
+    "circle": _block_circle,
+    "simulated": _block_simulated,
+    "verdict": _block_verdict,
+}
 NEEDS_MUJOCO = {"simulated"}
 
 
@@ -345,8 +416,9 @@ def doc_blocks(names=None, simulate: bool | None = None) -> dict[str, str]:
     return {n: BLOCKS[n]() for n in names if simulate or n not in NEEDS_MUJOCO}
 
 
-_MARK = re.compile(r"(<!-- BEGIN GENERATED: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- END GENERATED: (?P=name) -->)",
-                   re.DOTALL)
+_MARK = re.compile(
+    r"(<!-- BEGIN GENERATED: (?P<name>[\w-]+) -->\n)(?P<body>.*?)(<!-- END GENERATED: (?P=name) -->)", re.DOTALL
+)
 
 
 def update_doc(path=None, check: bool = False, simulate: bool | None = None) -> list[str]:
@@ -377,8 +449,10 @@ def update_doc(path=None, check: bool = False, simulate: bool | None = None) -> 
 def _doc_path(path) -> Path:
     if path is None:
         if DOC is None:
-            raise IcubkinError(f"no {DOC_NAME} here: it is a file of icubkin's source tree (not installed with the "
-                               "package); run from a checkout or name the file (--doc PATH)")
+            raise IcubkinError(
+                f"no {DOC_NAME} here: it is a file of icubkin's source tree (not installed with the "
+                "package); run from a checkout or name the file (--doc PATH)"
+            )
         return DOC
     p = Path(path)
     if not p.is_file():

@@ -11,6 +11,16 @@ from .geometry import DEFAULT_HIGHLIGHT, JointMark, SkeletonGeometry, end_effect
 from .projection import VIEWS, UnknownViewError, project, screen_coordinates
 
 __all__ = [
-    "DEFAULT_HIGHLIGHT", "VIEWS", "JointMark", "SkeletonGeometry", "UnknownViewError", "draw_skeleton",
-    "draw_views", "end_effectors", "project", "save_figure", "screen_coordinates", "skeleton_geometry",
+    "DEFAULT_HIGHLIGHT",
+    "VIEWS",
+    "JointMark",
+    "SkeletonGeometry",
+    "UnknownViewError",
+    "draw_skeleton",
+    "draw_views",
+    "end_effectors",
+    "project",
+    "save_figure",
+    "screen_coordinates",
+    "skeleton_geometry",
 ]

@@ -51,7 +51,6 @@ def _matplotlib():
     return matplotlib
 
 
-
 def _new_axes(view: str, figsize=None):
     _matplotlib()
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -203,8 +202,10 @@ def draw_skeleton(
     if ax is None:
         ax = _new_axes(view)
     elif _is_3d(ax) != (view == "3d"):
-        raise ValueError(f"view {view!r} needs {'an mplot3d' if view == '3d' else 'a 2-D'} Axes, "
-                         f"got a {'3-D' if _is_3d(ax) else '2-D'} one")
+        raise ValueError(
+            f"view {view!r} needs {'an mplot3d' if view == '3d' else 'a 2-D'} Axes, "
+            f"got a {'3-D' if _is_3d(ax) else '2-D'} one"
+        )
     pen = _Painter(ax, view)
     c_link = color or _COLORS["link"]
     primary = color is None or color == _COLORS["link"]
@@ -212,16 +213,34 @@ def draw_skeleton(
 
     # links
     for k, (name, pts) in enumerate(geo.links):
-        pen.plot(pts, "-", color=c_link, lw=linewidth, solid_capstyle="round", solid_joinstyle="round",
-                 zorder=2, gid=f"link:{name}", label=(label if k == 0 and label else "_nolegend_"))
+        pen.plot(
+            pts,
+            "-",
+            color=c_link,
+            lw=linewidth,
+            solid_capstyle="round",
+            solid_joinstyle="round",
+            zorder=2,
+            gid=f"link:{name}",
+            label=(label if k == 0 and label else "_nolegend_"),
+        )
     # the head's sphere: a circle in a 2-D view, a light wire sphere in 3-D
     if head_outline and geo.head is not None:
         _draw_head(pen, geo.head, c_link, linewidth, primary)
     # joints
     if geo.joints:
         jp = np.array([j.position for j in geo.joints])
-        pen.plot(jp, "o", ms=ms, mfc=_COLORS["joint_face"], mec=c_link, mew=1.2, zorder=4, gid="joints",
-                 label="joints" if primary else "_nolegend_")
+        pen.plot(
+            jp,
+            "o",
+            ms=ms,
+            mfc=_COLORS["joint_face"],
+            mec=c_link,
+            mew=1.2,
+            zorder=4,
+            gid="joints",
+            label="joints" if primary else "_nolegend_",
+        )
     # joint axes
     if show_axes and geo.joints:
         half = 0.5 * float(axis_length)
@@ -231,28 +250,66 @@ def draw_skeleton(
                 continue
             p = np.array([j.position for j in js])
             a = np.array([j.axis for j in js])
-            pen.plot(_segments_with_breaks(p - half * a, p + half * a), style, color=_COLORS["axis"],
-                     lw=2.0 if primary else 1.2, alpha=1.0 if primary else 0.6, zorder=5,
-                     gid="axes" if kind == "revolute" else "axes:prismatic",
-                     label=(f"{kind} joint axes" if primary else "_nolegend_"))
+            pen.plot(
+                _segments_with_breaks(p - half * a, p + half * a),
+                style,
+                color=_COLORS["axis"],
+                lw=2.0 if primary else 1.2,
+                alpha=1.0 if primary else 0.6,
+                zorder=5,
+                gid="axes" if kind == "revolute" else "axes:prismatic",
+                label=(f"{kind} joint axes" if primary else "_nolegend_"),
+            )
     # tip frames
     if show_frames and geo.frames:
         F = np.array(list(geo.frames.values()))
         for i, axname in enumerate(AXIS_NAMES):
-            pen.plot(_segments_with_breaks(F[:, :3, 3], F[:, :3, 3] + axis_length * F[:, :3, i]), "-",
-                     color=_COLORS["frame"][i], lw=1.0, zorder=3, gid=f"frames:{axname}",
-                     label=(f"frame {axname}" if primary else "_nolegend_"))
+            pen.plot(
+                _segments_with_breaks(F[:, :3, 3], F[:, :3, 3] + axis_length * F[:, :3, i]),
+                "-",
+                color=_COLORS["frame"][i],
+                lw=1.0,
+                zorder=3,
+                gid=f"frames:{axname}",
+                label=(f"frame {axname}" if primary else "_nolegend_"),
+            )
     # root body
-    pen.plot(geo.root, "s", ms=ms + 2, color=_COLORS["root"] if primary else c_link, zorder=6, gid="root",
-             label=(_root_label(robot) if primary else "_nolegend_"))
+    pen.plot(
+        geo.root,
+        "s",
+        ms=ms + 2,
+        color=_COLORS["root"] if primary else c_link,
+        zorder=6,
+        gid="root",
+        label=(_root_label(robot) if primary else "_nolegend_"),
+    )
     # end-effectors
     for k, name in enumerate(effectors):
         if primary:
-            pen.plot(geo.tips[name], "D", ms=7, mfc=_COLORS["effector"], mec="white", mew=0.8, zorder=7,
-                     gid=f"effector:{name}", label=("end-effectors" if k == 0 else "_nolegend_"))
+            pen.plot(
+                geo.tips[name],
+                "D",
+                ms=7,
+                mfc=_COLORS["effector"],
+                mec="white",
+                mew=0.8,
+                zorder=7,
+                gid=f"effector:{name}",
+                label=("end-effectors" if k == 0 else "_nolegend_"),
+            )
         else:
-            pen.plot(geo.tips[name], "D", ms=6, mfc="none", mec=_COLORS["effector"], mew=1.0, alpha=0.7,
-                     zorder=7, gid=f"effector:{name}", label="_nolegend_")
+            pen.plot(
+                geo.tips[name],
+                "D",
+                ms=6,
+                mfc="none",
+                mec=_COLORS["effector"],
+                mew=1.0,
+                alpha=0.7,
+                zorder=7,
+                gid=f"effector:{name}",
+                label="_nolegend_",
+            )
     if annotate and effectors:
         _annotate(pen, geo, effectors, label_merge)
     # targets
@@ -263,8 +320,14 @@ def draw_skeleton(
         if len(poses):
             L = 1.5 * axis_length
             for i in range(3):
-                pen.plot(_segments_with_breaks(poses[:, :3, 3], poses[:, :3, 3] + L * poses[:, :3, i]), "-",
-                         color=_COLORS["frame"][i], lw=1.5, zorder=8, gid=f"targets:{AXIS_NAMES[i]}")
+                pen.plot(
+                    _segments_with_breaks(poses[:, :3, 3], poses[:, :3, 3] + L * poses[:, :3, i]),
+                    "-",
+                    color=_COLORS["frame"][i],
+                    lw=1.5,
+                    zorder=8,
+                    gid=f"targets:{AXIS_NAMES[i]}",
+                )
     if set_labels:
         _dress(ax, view, frame_name)
     if title is not None:
@@ -282,13 +345,27 @@ def _draw_head(pen: _Painter, head, color, linewidth, primary) -> None:
     t = np.linspace(0.0, 2.0 * np.pi, 73)
     if pen.three:
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 17), np.linspace(0, np.pi, 9))
-        pen.ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
-                              c[2] + r * np.cos(v), color=color, lw=0.6, alpha=0.45 if primary else 0.3,
-                              gid="head")
+        pen.ax.plot_wireframe(
+            c[0] + r * np.cos(u) * np.sin(v),
+            c[1] + r * np.sin(u) * np.sin(v),
+            c[2] + r * np.cos(v),
+            color=color,
+            lw=0.6,
+            alpha=0.45 if primary else 0.3,
+            gid="head",
+        )
         return
     h, v = project(c, pen.view)
-    pen.ax.plot(h + r * np.cos(t), v + r * np.sin(t), "-", color=color, lw=0.7 * linewidth, zorder=2, gid="head",
-                label="_nolegend_")
+    pen.ax.plot(
+        h + r * np.cos(t),
+        v + r * np.sin(t),
+        "-",
+        color=color,
+        lw=0.7 * linewidth,
+        zorder=2,
+        gid="head",
+        label="_nolegend_",
+    )
 
 
 def _annotate(pen: _Painter, geo: SkeletonGeometry, effectors: list[str], merge: float | None) -> None:
@@ -307,8 +384,18 @@ def _annotate(pen: _Painter, geo: SkeletonGeometry, effectors: list[str], merge:
         anchor3 = pts[group].mean(axis=0)
         if pen.three:
             x, y, z = anchor3
-            pen.ax.text(x, y, z + 0.02 * extent, text, fontsize=8, color=_COLORS["effector"], zorder=9,
-                        ha="center", va="bottom", gid="label")
+            pen.ax.text(
+                x,
+                y,
+                z + 0.02 * extent,
+                text,
+                fontsize=8,
+                color=_COLORS["effector"],
+                zorder=9,
+                ha="center",
+                va="bottom",
+                gid="label",
+            )
             continue
         a = scr[group].mean(axis=0)
         d = a - centre
@@ -317,9 +404,19 @@ def _annotate(pen: _Painter, geo: SkeletonGeometry, effectors: list[str], merge:
         ha = "right" if d[0] < -0.35 else ("left" if d[0] > 0.35 else "center")
         va = "top" if d[1] < -0.35 else ("bottom" if d[1] > 0.35 else "center")
         h, v = pen.xy(anchor3)
-        pen.ax.annotate(text, (h[0], v[0]), xytext=tuple(off), textcoords="offset points", ha=ha, va=va,
-                        fontsize=8, color=_COLORS["effector"], zorder=9, gid="label",
-                        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75})
+        pen.ax.annotate(
+            text,
+            (h[0], v[0]),
+            xytext=tuple(off),
+            textcoords="offset points",
+            ha=ha,
+            va=va,
+            fontsize=8,
+            color=_COLORS["effector"],
+            zorder=9,
+            gid="label",
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.75},
+        )
 
 
 def _dress(ax, view: str, frame_name: str) -> None:
@@ -441,10 +538,31 @@ def draw_views(
     for k, view in enumerate(views):
         ax = fig.add_subplot(gs[0, k], projection="3d" if view == "3d" else None)
         if q_second is not None:
-            draw_skeleton(robot, q_second, ax, view=view, color=_COLORS["link2"], linewidth=2.0, label=label2,
-                          annotate=False, show_frames=False, frame_name=frame_name, targets=None, **second)
-        draw_skeleton(robot, q, ax, view=view, label=label1, targets=tg or None, frame_name=frame_name,
-                      label_merge=merge, **options)
+            draw_skeleton(
+                robot,
+                q_second,
+                ax,
+                view=view,
+                color=_COLORS["link2"],
+                linewidth=2.0,
+                label=label2,
+                annotate=False,
+                show_frames=False,
+                frame_name=frame_name,
+                targets=None,
+                **second,
+            )
+        draw_skeleton(
+            robot,
+            q,
+            ax,
+            view=view,
+            label=label1,
+            targets=tg or None,
+            frame_name=frame_name,
+            label_merge=merge,
+            **options,
+        )
         _set_box(ax, view, lo, hi)
         ax.set_title(VIEW_SPECS[view].title if view != "3d" else "3-D\nfrom the front left, above", fontsize=9)
     handles, names = fig.axes[0].get_legend_handles_labels()

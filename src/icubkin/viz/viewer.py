@@ -43,8 +43,15 @@ END_EFFECTORS = ("r_hand", "l_hand", "r_foot", "l_foot")
 #: The slider folders, in display order.
 LIMBS = ("torso", "right arm", "left arm", "right leg", "left leg", "head")
 _LIMB_TIPS = {"right arm": "r_hand", "left arm": "l_hand", "right leg": "r_foot", "left leg": "l_foot"}
-_COLORS = {"torso": (120, 120, 130), "right arm": (220, 70, 60), "left arm": (60, 110, 220),
-           "right leg": (230, 140, 40), "left leg": (40, 170, 160), "head": (150, 90, 190), "other": (100, 100, 100)}
+_COLORS = {
+    "torso": (120, 120, 130),
+    "right arm": (220, 70, 60),
+    "left arm": (60, 110, 220),
+    "right leg": (230, 140, 40),
+    "left leg": (40, 170, 160),
+    "head": (150, 90, 190),
+    "other": (100, 100, 100),
+}
 _OK, _BAD = (40, 200, 80), (230, 30, 30)
 
 
@@ -62,13 +69,11 @@ def limb_groups(robot) -> dict[str, list[str]]:
     The torso is the joints shared by both hands' chains; an arm (leg) is its hand's (foot's)
     chain without the torso; the head is what is left (neck and eyes).
     """
-    chains = {limb: set(robot.chain(tip).joint_names) for limb, tip in _LIMB_TIPS.items()
-              if tip in robot.segment_names}
+    chains = {limb: set(robot.chain(tip).joint_names) for limb, tip in _LIMB_TIPS.items() if tip in robot.segment_names}
     torso = chains.get("right arm", set()) & chains.get("left arm", set())
     groups: dict[str, list[str]] = {limb: [] for limb in LIMBS}
     for name in robot.joint_names:
-        limb = "torso" if name in torso else next(
-            (lb for lb, js in chains.items() if name in js), "head")
+        limb = "torso" if name in torso else next((lb for lb, js in chains.items() if name in js), "head")
         groups[limb].append(name)
     return {k: v for k, v in groups.items() if v}
 
@@ -105,8 +110,9 @@ class Viewer:
         last_result: ``{tip: IKResult}`` of the last solve per target.
     """
 
-    def __init__(self, robot=None, *, version: str = "2008", host: str = "127.0.0.1", port: int = 8080,
-                 verbose: bool = False):
+    def __init__(
+        self, robot=None, *, version: str = "2008", host: str = "127.0.0.1", port: int = 8080, verbose: bool = False
+    ):
         viser = _require_viser()
         if robot is None:
             from ..robots.icub import icub
@@ -207,16 +213,21 @@ class Viewer:
         """
         return seed_circle(self.robot, "r_hand", n=n).poses
 
-    def run_circle(self, n: int = 16, delay: float = 0.08, *, torso: TorsoMode | str | None = None,
-                   position_only: bool | None = None) -> list:
+    def run_circle(
+        self,
+        n: int = 16,
+        delay: float = 0.08,
+        *,
+        torso: TorsoMode | str | None = None,
+        position_only: bool | None = None,
+    ) -> list:
         """Solve IK at each point of the seed's circle (each from the previous q) and animate it.
 
         Returns the IKResult of every point. ``delay`` [s] between frames (0: no animation).
         """
         poses = self.circle(n)
         with self._lock:
-            self._circle_line.points = np.asarray(
-                np.concatenate([poses[:, :3, 3], poses[:1, :3, 3]]), dtype=np.float32)
+            self._circle_line.points = np.asarray(np.concatenate([poses[:, :3, 3], poses[:1, :3, 3]]), dtype=np.float32)
             self._circle_line.visible = True
         results = []
         for T in list(poses) + [poses[0]]:
@@ -281,8 +292,15 @@ class Viewer:
         lo = g.points().min(axis=0)
         hi = g.points().max(axis=0)
         centre = (lo + hi) / 2
-        s.add_grid("/ground", width=2.0, height=2.0, cell_size=0.1, section_size=0.5, plane="xy",
-                   position=(0.0, 0.0, float(lo[2]) - 0.005))
+        s.add_grid(
+            "/ground",
+            width=2.0,
+            height=2.0,
+            cell_size=0.1,
+            section_size=0.5,
+            plane="xy",
+            position=(0.0, 0.0, float(lo[2]) - 0.005),
+        )
         cam = self.server.initial_camera
         cam.fov = np.deg2rad(45.0)
         eye = np.array([-1.5, -0.8, 0.35])  # in front (-x), on the robot's left (-y), a little above
@@ -293,46 +311,60 @@ class Viewer:
         cam.up = (0.0, 0.0, 1.0)
         s.add_light_directional("/sun", intensity=2.0, position=(-2.0, -1.0, 3.0))
         pts, cols = self._link_segments(g)
-        self._links = s.add_line_segments("/robot/links", points=pts, colors=cols, thickness=0.022,
-                                          thickness_units="world")
+        self._links = s.add_line_segments(
+            "/robot/links", points=pts, colors=cols, thickness=0.022, thickness_units="world"
+        )
         sphere = trimesh.creation.icosphere(subdivisions=2, radius=0.018)
         n = len(g.joints)
         self._joints = s.add_batched_meshes_simple(
-            "/robot/joints", vertices=np.asarray(sphere.vertices, np.float32),
+            "/robot/joints",
+            vertices=np.asarray(sphere.vertices, np.float32),
             faces=np.asarray(sphere.faces, np.uint32),
-            batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)), batched_positions=g.joint_positions(),
-            batched_colors=(245, 245, 245))
+            batched_wxyzs=np.tile([1.0, 0, 0, 0], (n, 1)),
+            batched_positions=g.joint_positions(),
+            batched_colors=(245, 245, 245),
+        )
         self._robot_nodes = [self._links, self._joints]
         self._head = None
         if g.head is not None:
             c, r = g.head
-            self._head = s.add_icosphere("/robot/head", radius=float(r), color=(240, 210, 170), position=tuple(c),
-                                         opacity=0.85)
+            self._head = s.add_icosphere(
+                "/robot/head", radius=float(r), color=(240, 210, 170), position=tuple(c), opacity=0.85
+            )
             self._robot_nodes.append(self._head)
         self._frames = {}
         for tip in self.tips + tuple(t for t in ("head",) if t in self.robot.segment_names):
             T = g.frames[tip]
-            self._frames[tip] = s.add_frame(f"/robot/frames/{tip}", axes_length=0.07, axes_radius=0.004,
-                                            wxyz=tuple(_wxyz(T)), position=tuple(T[:3, 3]))
+            self._frames[tip] = s.add_frame(
+                f"/robot/frames/{tip}",
+                axes_length=0.07,
+                axes_radius=0.004,
+                wxyz=tuple(_wxyz(T)),
+                position=tuple(T[:3, 3]),
+            )
             self._robot_nodes.append(self._frames[tip])
         self._controls, self._marker = {}, {}
         for tip in self.tips:
             T = g.frames[tip]
-            h = s.add_transform_controls(f"/targets/{tip}", scale=0.12, line_width=2.0,
-                                         wxyz=tuple(_wxyz(T)), position=tuple(T[:3, 3]))
+            h = s.add_transform_controls(
+                f"/targets/{tip}", scale=0.12, line_width=2.0, wxyz=tuple(_wxyz(T)), position=tuple(T[:3, 3])
+            )
             self._marker[tip] = s.add_icosphere(f"/targets/{tip}/marker", radius=0.014, color=_OK, opacity=0.7)
             h.on_update(lambda event, tip=tip: self._on_drag(tip, event))
             self._controls[tip] = h
-        self._circle_line = s.add_spline_catmull_rom("/circle", points=np.zeros((2, 3)), closed=False,
-                                                     thickness=0.004, color=(20, 120, 20), visible=False)
+        self._circle_line = s.add_spline_catmull_rom(
+            "/circle", points=np.zeros((2, 3)), closed=False, thickness=0.004, color=(20, 120, 20), visible=False
+        )
 
     def _build_gui(self) -> None:
         gui = self.server.gui
         gui.add_markdown("**iCub** (icubkin): drag a target to solve IK; sliders in degrees")
-        self._free_torso = gui.add_checkbox("free torso", initial_value=False,
-                                            hint="unchecked: the torso is frozen during IK")
-        self._position_only = gui.add_checkbox("position only", initial_value=True,
-                                               hint="unchecked: IK matches the full pose of the target")
+        self._free_torso = gui.add_checkbox(
+            "free torso", initial_value=False, hint="unchecked: the torso is frozen during IK"
+        )
+        self._position_only = gui.add_checkbox(
+            "position only", initial_value=True, hint="unchecked: IK matches the full pose of the target"
+        )
         self._status = gui.add_markdown("drag a target (r_hand, l_hand, r_foot, l_foot)")
         reset = gui.add_button("reset")
         reset.on_click(lambda _: self.reset())
@@ -345,8 +377,13 @@ class Viewer:
                 for name in names:
                     i = self.robot.joint_names.index(name)
                     lo, up = np.rad2deg(self.robot.lower[i]), np.rad2deg(self.robot.upper[i])
-                    sl = gui.add_slider(name, min=float(np.round(lo, 3)), max=float(np.round(up, 3)), step=0.1,
-                                        initial_value=float(np.clip(np.rad2deg(self._q[i]), lo, up)))
+                    sl = gui.add_slider(
+                        name,
+                        min=float(np.round(lo, 3)),
+                        max=float(np.round(up, 3)),
+                        step=0.1,
+                        initial_value=float(np.clip(np.rad2deg(self._q[i]), lo, up)),
+                    )
                     sl.on_update(lambda event, i=i, sl=sl: self._on_slider(i, sl))
                     self._sliders[name] = (i, sl)
 
@@ -376,17 +413,23 @@ class Viewer:
         if mode is None:
             mode = TorsoMode.FREE if self._free_torso.value else TorsoMode.FROZEN
         pos = self._position_only.value if position_only is None else bool(position_only)
-        res = self.robot.ik({tip: T}, q0=self._q, joint_weights=torso_weights(self.robot, mode),
-                            task_weights="position" if pos else None)
+        res = self.robot.ik(
+            {tip: T},
+            q0=self._q,
+            joint_weights=torso_weights(self.robot, mode),
+            task_weights="position" if pos else None,
+        )
         self.last_result[tip] = res
         self._q = self.robot.clip(np.asarray(res.q, dtype=np.float64))
         self._redraw(move_targets=False)
         self._marker[tip].color = _OK if res.success else _BAD
         rot = "" if pos else f", rot error {res.rot_error:.2e} rad"
         verdict = "reached" if res.success else f"**not reached** ({res.reason})"
-        self._status.content = (f"**{tip}**: {verdict}; position error {res.pos_error:.2e} m{rot}, "
-                                f"{res.iterations} iterations (torso {mode.value}, "
-                                f"{'position only' if pos else 'full pose'})")
+        self._status.content = (
+            f"**{tip}**: {verdict}; position error {res.pos_error:.2e} m{rot}, "
+            f"{res.iterations} iterations (torso {mode.value}, "
+            f"{'position only' if pos else 'full pose'})"
+        )
         return res
 
     def _redraw(self, move_targets: bool) -> None:
@@ -401,7 +444,7 @@ class Viewer:
             h.position, h.wxyz = tuple(T[:3, 3]), tuple(_wxyz(T))
         self._syncing = True
         try:
-            for name, (i, sl) in self._sliders.items():
+            for _name, (i, sl) in self._sliders.items():
                 sl.value = float(np.clip(np.round(np.rad2deg(self._q[i]), 3), sl.min, sl.max))
             if move_targets:
                 for tip, h in self._controls.items():
@@ -410,4 +453,3 @@ class Viewer:
             self._q_text.value = ",".join(f"{v:.6g}" for v in self._q)
         finally:
             self._syncing = False
-

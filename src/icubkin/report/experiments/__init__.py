@@ -13,24 +13,37 @@ writes it in the same order. Adding an experiment: one module, one line here.
 from __future__ import annotations
 
 from ..common import Experiment
-from . import (circle_controller, circle_ik, drawing, fk, future_work, orientation, out_of_reach, reach, setup,
-               sim_circle, timings, torso, tree)
+from . import (
+    circle_controller,
+    circle_ik,
+    drawing,
+    fk,
+    future_work,
+    orientation,
+    out_of_reach,
+    reach,
+    setup,
+    sim_circle,
+    timings,
+    torso,
+    tree,
+)
 
 __all__ = ["REGISTRY"]
 
 #: Every experiment, in the order of the page (and of the runs).
 REGISTRY: tuple[Experiment, ...] = (
-    setup.EXPERIMENT,              # how it was run (no experiment: it reads the others)
-    fk.EXPERIMENT,                 # 6.1-6.2 forward kinematics
-    drawing.EXPERIMENT,            # Figure 5.4, the iCub drawn
-    reach.EXPERIMENT,              # 6.3 reaching a point, the seed's grid
+    setup.EXPERIMENT,  # how it was run (no experiment: it reads the others)
+    fk.EXPERIMENT,  # 6.1-6.2 forward kinematics
+    drawing.EXPERIMENT,  # Figure 5.4, the iCub drawn
+    reach.EXPERIMENT,  # 6.3 reaching a point, the seed's grid
     circle_controller.EXPERIMENT,  # 6.3.1 the circle with the velocity controller
-    circle_ik.EXPERIMENT,          # 6.3.2 the circle by inverse kinematics
-    sim_circle.EXPERIMENT,         # the circle in MuJoCo (needs circle_ik's joint trajectory)
-    out_of_reach.EXPERIMENT,       # Figure 6.9, a point out of reach
-    future_work.EXPERIMENT,        # the heading of the seed's open questions
-    torso.EXPERIMENT,              #   freeing the torso
-    orientation.EXPERIMENT,        #   another hand orientation
-    tree.EXPERIMENT,               #   tree IK, both hands
-    timings.EXPERIMENT,            # run time and environment (no experiment)
+    circle_ik.EXPERIMENT,  # 6.3.2 the circle by inverse kinematics
+    sim_circle.EXPERIMENT,  # the circle in MuJoCo (needs circle_ik's joint trajectory)
+    out_of_reach.EXPERIMENT,  # Figure 6.9, a point out of reach
+    future_work.EXPERIMENT,  # the heading of the seed's open questions
+    torso.EXPERIMENT,  #   freeing the torso
+    orientation.EXPERIMENT,  #   another hand orientation
+    tree.EXPERIMENT,  #   tree IK, both hands
+    timings.EXPERIMENT,  # run time and environment (no experiment)
 )

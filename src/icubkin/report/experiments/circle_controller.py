@@ -17,15 +17,36 @@ import numpy as np
 from ...control import ControllerParams, follow
 from ...control.trajectories import Circle
 from ...robots.icub import TORSO_JOINTS, seed_circle
-from ..common import (SEED_GAIN, SEED_TIME_STEP, SEED_TOLERANCE, STRICT_TOLERANCE, ByLabel, Distances, Experiment,
-                      Results, Settings, Tick, advance, arm, limit_names, outside_names, start_q, weight_vector)
+from ..common import (
+    SEED_GAIN,
+    SEED_TIME_STEP,
+    SEED_TOLERANCE,
+    STRICT_TOLERANCE,
+    ByLabel,
+    Distances,
+    Experiment,
+    Results,
+    Settings,
+    Tick,
+    advance,
+    arm,
+    limit_names,
+    outside_names,
+    start_q,
+    weight_vector,
+)
 from ..document import Block, Figure, Heading, Para, Table
 from ..formatting import joint_list, mm, plain
 from ..plotting import COLORS, circle_pairs
 from ..progress import Progress
 
-__all__ = ["CircleControllerRun", "CircleControllerExperiment", "default_controller_specs", "circle_controller",
-           "EXPERIMENT"]
+__all__ = [
+    "CircleControllerRun",
+    "CircleControllerExperiment",
+    "default_controller_specs",
+    "circle_controller",
+    "EXPERIMENT",
+]
 
 
 @dataclass(frozen=True)
@@ -74,25 +95,71 @@ class CircleControllerExperiment(ByLabel):
 def default_controller_specs(budgets=(16, 100, 1000)) -> list[dict]:
     """The runs of section 6.3.1: budgets at lambda 0.1, lambda 0.2 vs 0.1, no limits, both solvers, the seed's e."""
     big = max(budgets)
-    specs = [dict(label=f"wdls \u03bb=0.1, {b} steps/point", figure="6.3.1 (budgets)", solver="wdls", lam=0.1,
-                  limits=True, budget=b, tolerance=STRICT_TOLERANCE) for b in budgets]
+    specs = [
+        dict(
+            label=f"wdls \u03bb=0.1, {b} steps/point",
+            figure="6.3.1 (budgets)",
+            solver="wdls",
+            lam=0.1,
+            limits=True,
+            budget=b,
+            tolerance=STRICT_TOLERANCE,
+        )
+        for b in budgets
+    ]
     specs += [
-        dict(label=f"wdls \u03bb=0.2, {big} steps/point", figure="Fig. 6.10", solver="wdls", lam=0.2, limits=True,
-             budget=big, tolerance=STRICT_TOLERANCE),
-        dict(label=f"wdls \u03bb=0.1, no limits, {big}", figure="Fig. 6.12", solver="wdls", lam=0.1, limits=False,
-             budget=big, tolerance=STRICT_TOLERANCE),
-        dict(label=f"dls \u03bb=0.1, {big} steps/point", figure="Fig. 6.11 (seed's formula)", solver="dls", lam=0.1,
-             limits=True, budget=big, tolerance=STRICT_TOLERANCE),
-        dict(label=f"dls \u03bb=0.2, {big} steps/point", figure="Fig. 6.10 (seed's formula)", solver="dls", lam=0.2,
-             limits=True, budget=big, tolerance=STRICT_TOLERANCE),
-        dict(label=f"wdls \u03bb=0.1, e=0.1, {big}", figure="Fig. 6.11 (seed's e)", solver="wdls", lam=0.1,
-             limits=True, budget=big, tolerance=SEED_TOLERANCE),
+        dict(
+            label=f"wdls \u03bb=0.2, {big} steps/point",
+            figure="Fig. 6.10",
+            solver="wdls",
+            lam=0.2,
+            limits=True,
+            budget=big,
+            tolerance=STRICT_TOLERANCE,
+        ),
+        dict(
+            label=f"wdls \u03bb=0.1, no limits, {big}",
+            figure="Fig. 6.12",
+            solver="wdls",
+            lam=0.1,
+            limits=False,
+            budget=big,
+            tolerance=STRICT_TOLERANCE,
+        ),
+        dict(
+            label=f"dls \u03bb=0.1, {big} steps/point",
+            figure="Fig. 6.11 (seed's formula)",
+            solver="dls",
+            lam=0.1,
+            limits=True,
+            budget=big,
+            tolerance=STRICT_TOLERANCE,
+        ),
+        dict(
+            label=f"dls \u03bb=0.2, {big} steps/point",
+            figure="Fig. 6.10 (seed's formula)",
+            solver="dls",
+            lam=0.2,
+            limits=True,
+            budget=big,
+            tolerance=STRICT_TOLERANCE,
+        ),
+        dict(
+            label=f"wdls \u03bb=0.1, e=0.1, {big}",
+            figure="Fig. 6.11 (seed's e)",
+            solver="wdls",
+            lam=0.1,
+            limits=True,
+            budget=big,
+            tolerance=SEED_TOLERANCE,
+        ),
     ]
     return specs
 
 
-def circle_controller(circle: Circle | None = None, specs: Sequence[dict] | None = None, elbow0: float = 0.3,
-                      tick: Tick = None) -> CircleControllerExperiment:
+def circle_controller(
+    circle: Circle | None = None, specs: Sequence[dict] | None = None, elbow0: float = 0.3, tick: Tick = None
+) -> CircleControllerExperiment:
     """Section 6.3.1: the controller through the circle (q0 = 0 except the elbow, torso frozen)."""
     a = arm()
     circle = seed_circle(a) if circle is None else circle
@@ -102,20 +169,41 @@ def circle_controller(circle: Circle | None = None, specs: Sequence[dict] | None
     runs = []
     for s in specs:
         t0 = time.perf_counter()
-        p = ControllerParams(lam=s["lam"], time_step=SEED_TIME_STEP, gain=SEED_GAIN, tolerance=s["tolerance"],
-                             joint_weights=jw, method=s["solver"], respect_limits=s["limits"])
+        p = ControllerParams(
+            lam=s["lam"],
+            time_step=SEED_TIME_STEP,
+            gain=SEED_GAIN,
+            tolerance=s["tolerance"],
+            joint_weights=jw,
+            method=s["solver"],
+            respect_limits=s["limits"],
+        )
         logs = follow(a, circle.poses, q0, p, steps_per_point=s["budget"])
         reached = np.array([lg.poses[-1][:3, 3] for lg in logs])
         allq = np.concatenate([lg.q for lg in logs])
-        runs.append(CircleControllerRun(
-            label=s["label"], figure=s["figure"], solver=s["solver"], lam=s["lam"], limits=s["limits"],
-            budget=s["budget"], tolerance=s["tolerance"], targets=circle.points[: len(logs)], reached=reached,
-            distances=np.linalg.norm(reached - circle.points[: len(logs)], axis=1),
-            converged=np.array([lg.converged for lg in logs]), steps=int(sum(lg.steps for lg in logs)),
-            touched_lower=limit_names(a, allq, hi=False), touched_upper=limit_names(a, allq, lo=False),
-            outside=outside_names(a, allq), path=np.concatenate([lg.poses[:, :3, 3] for lg in logs]),
-            approach_steps=len(logs[0].q) if logs else 0, seconds=time.perf_counter() - t0,
-            steps_per_point=np.array([lg.steps for lg in logs])))
+        runs.append(
+            CircleControllerRun(
+                label=s["label"],
+                figure=s["figure"],
+                solver=s["solver"],
+                lam=s["lam"],
+                limits=s["limits"],
+                budget=s["budget"],
+                tolerance=s["tolerance"],
+                targets=circle.points[: len(logs)],
+                reached=reached,
+                distances=np.linalg.norm(reached - circle.points[: len(logs)], axis=1),
+                converged=np.array([lg.converged for lg in logs]),
+                steps=int(sum(lg.steps for lg in logs)),
+                touched_lower=limit_names(a, allq, hi=False),
+                touched_upper=limit_names(a, allq, lo=False),
+                outside=outside_names(a, allq),
+                path=np.concatenate([lg.poses[:, :3, 3] for lg in logs]),
+                approach_steps=len(logs[0].q) if logs else 0,
+                seconds=time.perf_counter() - t0,
+                steps_per_point=np.array([lg.steps for lg in logs]),
+            )
+        )
         advance(tick)
     params = {"q0": {"r_elbow": elbow0}, "time_step": SEED_TIME_STEP, "gain": SEED_GAIN, "torso": "frozen (weights 0)"}
     return CircleControllerExperiment(circle, q0, runs, params)
@@ -125,12 +213,24 @@ def fig_circle_controller(res: Results):
     cc = res.circle_controller
     items = []
     for r in cc.runs:
-        path = r.path[r.approach_steps:] if r.path is not None else None
-        items.append((f"{r.label}\n{'limits' if r.limits else 'no limits'}, e = {plain(r.tolerance)}: "
-                      f"mean {mm(r.distances.mean())}, max {mm(r.distances.max())}", r.targets, r.reached,
-                      COLORS[r.solver], path))
-    return circle_pairs(cc.circle, items, 2, "Section 6.3.1: the circle with the velocity controller "
-                         "\n(blue: KDL 1.5 wdls, orange: the seed's formula); front and side views")
+        path = r.path[r.approach_steps :] if r.path is not None else None
+        items.append(
+            (
+                f"{r.label}\n{'limits' if r.limits else 'no limits'}, e = {plain(r.tolerance)}: "
+                f"mean {mm(r.distances.mean())}, max {mm(r.distances.max())}",
+                r.targets,
+                r.reached,
+                COLORS[r.solver],
+                path,
+            )
+        )
+    return circle_pairs(
+        cc.circle,
+        items,
+        2,
+        "Section 6.3.1: the circle with the velocity controller "
+        "\n(blue: KDL 1.5 wdls, orange: the seed's formula); front and side views",
+    )
 
 
 def section(res: Results) -> list[Block]:
@@ -138,65 +238,133 @@ def section(res: Results) -> list[Block]:
     rows = []
     for r in cc.runs:
         lim = "clamped" if r.limits else "none"
-        rows.append([r.label, r.figure, r.solver, plain(r.lam), lim, str(r.budget), plain(r.tolerance),
-                     f"{int(r.converged.sum())}/{len(r.converged)}", str(r.steps), mm(r.distances.mean()),
-                     mm(r.distances.max()), joint_list(r.touched_lower), joint_list(r.touched_upper),
-                     joint_list(r.outside) if not r.limits else "\u2014"])
+        rows.append(
+            [
+                r.label,
+                r.figure,
+                r.solver,
+                plain(r.lam),
+                lim,
+                str(r.budget),
+                plain(r.tolerance),
+                f"{int(r.converged.sum())}/{len(r.converged)}",
+                str(r.steps),
+                mm(r.distances.mean()),
+                mm(r.distances.max()),
+                joint_list(r.touched_lower),
+                joint_list(r.touched_upper),
+                joint_list(r.outside) if not r.limits else "\u2014",
+            ]
+        )
     budgets = [r for r in cc.runs if r.figure == "6.3.1 (budgets)"]
-    lam1 = next((r for r in cc.runs if r.solver == "wdls" and r.lam == 0.1 and r.limits
-                 and r.tolerance == STRICT_TOLERANCE and r.budget == max(x.budget for x in cc.runs)), None)
+    lam1 = next(
+        (
+            r
+            for r in cc.runs
+            if r.solver == "wdls"
+            and r.lam == 0.1
+            and r.limits
+            and r.tolerance == STRICT_TOLERANCE
+            and r.budget == max(x.budget for x in cc.runs)
+        ),
+        None,
+    )
     lam2 = next((r for r in cc.runs if r.solver == "wdls" and r.lam == 0.2), None)
     nolim = next((r for r in cc.runs if not r.limits), None)
     seed_e = next((r for r in cc.runs if r.tolerance == SEED_TOLERANCE), None)
     dls = [r for r in cc.runs if r.solver == "dls"]
     text = []
     if budgets:
-        text.append("more steps per point give a better circle: " + ", ".join(
-            f"{r.budget} steps \u2192 mean {mm(r.distances.mean())}, max {mm(r.distances.max())}" for r in budgets))
+        text.append(
+            "more steps per point give a better circle: "
+            + ", ".join(
+                f"{r.budget} steps \u2192 mean {mm(r.distances.mean())}, max {mm(r.distances.max())}" for r in budgets
+            )
+        )
     if lam1 is not None and lam2 is not None:
         same = np.array_equal(lam1.reached, lam2.reached)
         drawn = "exactly the same circle" if same else "different circles"
-        text.append(f"with wdls \u03bb = 0.2 and \u03bb = 0.1 draw {drawn}"
-                    f" (mean {mm(lam2.distances.mean())} vs {mm(lam1.distances.mean())})")
+        text.append(
+            f"with wdls \u03bb = 0.2 and \u03bb = 0.1 draw {drawn}"
+            f" (mean {mm(lam2.distances.mean())} vs {mm(lam1.distances.mean())})"
+        )
     if len(dls) >= 2:
-        text.append("with the seed's formula \u03bb matters: " + ", ".join(
-            f"\u03bb = {plain(r.lam)} \u2192 mean {mm(r.distances.mean())} in {r.steps} steps" for r in dls))
+        text.append(
+            "with the seed's formula \u03bb matters: "
+            + ", ".join(f"\u03bb = {plain(r.lam)} \u2192 mean {mm(r.distances.mean())} in {r.steps} steps" for r in dls)
+        )
     if nolim is not None:
-        text.append(f"without limits the controller reaches the points (mean {mm(nolim.distances.mean())}) but "
-                    f"{len(nolim.outside)} joints leave their limits ({joint_list(nolim.outside)})")
+        text.append(
+            f"without limits the controller reaches the points (mean {mm(nolim.distances.mean())}) but "
+            f"{len(nolim.outside)} joints leave their limits ({joint_list(nolim.outside)})"
+        )
     if seed_e is not None:
         idle = int(np.sum(seed_e.steps_per_point[1:] == 0))
-        text.append(f"with the seed's e = {plain(seed_e.tolerance)} the loop stops as soon as every error component is "
-                    f"below {seed_e.tolerance * 100:g} cm (or {plain(seed_e.tolerance)} rad): {idle} of the "
-                    f"{len(seed_e.steps_per_point) - 1} points after the first are accepted without a single step, so "
-                    f"the hand hardly draws a circle at all (mean {mm(seed_e.distances.mean())}, {seed_e.steps} steps "
-                    f"in all)")
+        text.append(
+            f"with the seed's e = {plain(seed_e.tolerance)} the loop stops as soon as every error component is "
+            f"below {seed_e.tolerance * 100:g} cm (or {plain(seed_e.tolerance)} rad): {idle} of the "
+            f"{len(seed_e.steps_per_point) - 1} points after the first are accepted without a single step, so "
+            f"the hand hardly draws a circle at all (mean {mm(seed_e.distances.mean())}, {seed_e.steps} steps "
+            f"in all)"
+        )
     touched = sorted({n for r in cc.runs if r.limits for n in r.touched_lower + r.touched_upper})
     a = arm()
-    at_start = [n for n, q, lo, up in zip(a.joint_names, cc.q0, a.lower, a.upper)
-                if n not in TORSO_JOINTS and (abs(q - lo) < 1e-12 or abs(q - up) < 1e-12)]
+    at_start = [
+        n
+        for n, q, lo, up in zip(a.joint_names, cc.q0, a.lower, a.upper)
+        if n not in TORSO_JOINTS and (abs(q - lo) < 1e-12 or abs(q - up) < 1e-12)
+    ]
     return [
         Heading(2, "6.3.1 The circle with the velocity controller (Figures 6.10\u20136.12)", "circle-controller"),
-        Para("The controller goes through the circle's points in turn, each from where the previous one stopped, "
-             f"with a budget of steps per point; start q = 0 except the elbow at {cc.params['q0']['r_elbow']:g} rad, "
-             f"torso frozen, time_step {SEED_TIME_STEP:g}, gain {SEED_GAIN:g}. The distances are measured at "
-             "the end of each point's budget (or when it converged)."),
-        Para("16, 100 or 1000 loops per point, \u201cthe more loops we have, the better the shape\u201d; "
-             "\u03bb = 0.2 draws a circle \u201cbut not at the right place\u201d (Fig. 6.10), \u03bb = 0.1 "
-             "\u201calmost "
-             "at the right place\u201d with the minimum attained for the forearm and wrist yaw and the maximum for the "
-             "wrist pitch (Fig. 6.11); without limits the elbow is bent and the hand almost, not exactly, at the "
-             "right place (Fig. 6.12).", "seed"),
-        Table(["run", "seed", "solver", "\u03bb", "limits", "steps/point", "e", "points converged", "steps",
-               "mean dist.", "max dist.", "on a lower limit", "on an upper limit", "outside limits"], rows,
-              "Every run of the circle: distance of each reached point to its circle point, and the arm joints that "
-              "sat on a limit at some step."),
-        Figure("circle_controller", "Each run seen from the front: the circle (yellow), the input points (squares), "
-                                    "the points reached (dots), the hand's path between them."),
-        Para("Finding: " + "; ".join(text) + f". The joints that sat on a limit: {joint_list(touched)}"
-             + (f" ({joint_list(at_start)} already at the start, q = 0 being its limit)" if at_start else "")
-             + " (the seed: the forearm and the wrist yaw at their minimum, the wrist pitch at its maximum).",
-             "finding"),
+        Para(
+            "The controller goes through the circle's points in turn, each from where the previous one stopped, "
+            f"with a budget of steps per point; start q = 0 except the elbow at {cc.params['q0']['r_elbow']:g} rad, "
+            f"torso frozen, time_step {SEED_TIME_STEP:g}, gain {SEED_GAIN:g}. The distances are measured at "
+            "the end of each point's budget (or when it converged)."
+        ),
+        Para(
+            "16, 100 or 1000 loops per point, \u201cthe more loops we have, the better the shape\u201d; "
+            "\u03bb = 0.2 draws a circle \u201cbut not at the right place\u201d (Fig. 6.10), \u03bb = 0.1 "
+            "\u201calmost "
+            "at the right place\u201d with the minimum attained for the forearm and wrist yaw and the maximum for the "
+            "wrist pitch (Fig. 6.11); without limits the elbow is bent and the hand almost, not exactly, at the "
+            "right place (Fig. 6.12).",
+            "seed",
+        ),
+        Table(
+            [
+                "run",
+                "seed",
+                "solver",
+                "\u03bb",
+                "limits",
+                "steps/point",
+                "e",
+                "points converged",
+                "steps",
+                "mean dist.",
+                "max dist.",
+                "on a lower limit",
+                "on an upper limit",
+                "outside limits",
+            ],
+            rows,
+            "Every run of the circle: distance of each reached point to its circle point, and the arm joints that "
+            "sat on a limit at some step.",
+        ),
+        Figure(
+            "circle_controller",
+            "Each run seen from the front: the circle (yellow), the input points (squares), "
+            "the points reached (dots), the hand's path between them.",
+        ),
+        Para(
+            "Finding: "
+            + "; ".join(text)
+            + f". The joints that sat on a limit: {joint_list(touched)}"
+            + (f" ({joint_list(at_start)} already at the start, q = 0 being its limit)" if at_start else "")
+            + " (the seed: the forearm and the wrist yaw at their minimum, the wrist pitch at its maximum).",
+            "finding",
+        ),
     ]
 
 
@@ -206,5 +374,6 @@ def run(settings: Settings, res: Results, bar: Progress) -> CircleControllerExpe
         return circle_controller(seed_circle(arm(), n=settings.circle_points), specs, tick=bar)
 
 
-EXPERIMENT = Experiment("circle_controller", section, run, anchor="circle-controller",
-                        figures={"circle_controller": fig_circle_controller})
+EXPERIMENT = Experiment(
+    "circle_controller", section, run, anchor="circle-controller", figures={"circle_controller": fig_circle_controller}
+)

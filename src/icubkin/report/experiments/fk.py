@@ -46,18 +46,27 @@ def run(settings: Settings, res: Results, bar: Progress) -> FkExperiment:
 def section(res: Results) -> list[Block]:
     fk = res.fk
     worst = max(c.max_abs_diff for c in fk.comparisons)
-    rows = [[c.title, ", ".join(f"{k} = {v:g}" for k, v in c.q.items()), f"{c.max_abs_diff:.1e}"]
-            for c in fk.comparisons]
+    rows = [
+        [c.title, ", ".join(f"{k} = {v:g}" for k, v in c.q.items()), f"{c.max_abs_diff:.1e}"] for c in fk.comparisons
+    ]
     return [
         Heading(2, "6.1\u20136.2 Forward kinematics of a chain and of the tree", "fk"),
-        Para("The seed's Figures 6.1 and 6.2 print the end-effector frames KDL and Matlab computed in 2009. We "
-             "compute the same frames (the seed's Webots frame, metres) and put them side by side."),
-        Table(["frame", "joint values [rad] (others 0)", "largest entry difference"], rows,
-              "Our frames against the seed's printed ones (the seed prints 5 to 8 digits)."),
+        Para(
+            "The seed's Figures 6.1 and 6.2 print the end-effector frames KDL and Matlab computed in 2009. We "
+            "compute the same frames (the seed's Webots frame, metres) and put them side by side."
+        ),
+        Table(
+            ["frame", "joint values [rad] (others 0)", "largest entry difference"],
+            rows,
+            "Our frames against the seed's printed ones (the seed prints 5 to 8 digits).",
+        ),
         Pre("\n\n".join(format_comparison(c) for c in fk.comparisons)),
-        Para(f"Finding: our forward kinematics reproduces every printed frame to {worst:.1e} (the printing "
-             "precision), and the tree gives the same left-hand frame as the chain (largest difference "
-             f"{fk.chain_vs_tree:.1e}), as the seed found with KDL.", "finding"),
+        Para(
+            f"Finding: our forward kinematics reproduces every printed frame to {worst:.1e} (the printing "
+            "precision), and the tree gives the same left-hand frame as the chain (largest difference "
+            f"{fk.chain_vs_tree:.1e}), as the seed found with KDL.",
+            "finding",
+        ),
     ]
 
 

@@ -42,19 +42,24 @@ class OrientationExperiment:
     descriptions ({name: text}) and one run per (orientation, solver)."""
 
     circle: Circle
-    orientations: dict          # name -> (3, 3)
-    descriptions: dict          # name -> text
+    orientations: dict  # name -> (3, 3)
+    descriptions: dict  # name -> text
     runs: list[OrientationRun]
 
 
 def _orientations() -> tuple[dict, dict]:
     a = arm()
     goal = reach_goal(arm())
-    R_rw = FRAME_ROTATIONS[IcubFrame.ROOT] @ FRAME_ROTATIONS[IcubFrame.WEBOTS].T   # webots -> root
+    R_rw = FRAME_ROTATIONS[IcubFrame.ROOT] @ FRAME_ROTATIONS[IcubFrame.WEBOTS].T  # webots -> root
     hang = a.fk(a.neutral())[:3, :3]
     tilt = spatial.rot_z(np.deg2rad(30.0))[:3, :3] @ goal[:3, :3]
-    Rs = {"goal": goal[:3, :3], "position only": None, "hanging hand": hang, "Webots identity": R_rw,
-          "goal turned 30\u00b0": tilt}
+    Rs = {
+        "goal": goal[:3, :3],
+        "position only": None,
+        "hanging hand": hang,
+        "Webots identity": R_rw,
+        "goal turned 30\u00b0": tilt,
+    }
     text = {
         "goal": "the hand's orientation at the reaching pose (our main choice)",
         "position only": "no orientation: position task only (KDL: task weights 1,1,1,0,0,0)",
@@ -73,9 +78,11 @@ def orientation_study(circle: Circle | None = None, tick: Tick = None) -> Orient
     for name, R in Rs.items():
         c = circle if R is None else circle.with_orientation(R)
         task = "position" if R is None else "pose"
-        for label, method, torso in (("NR_JL (seed's)", "nr_jl", "frozen"),
-                                     ("default, torso frozen", "default", "frozen"),
-                                     ("default, torso free", "default", "free")):
+        for label, method, torso in (
+            ("NR_JL (seed's)", "nr_jl", "frozen"),
+            ("default, torso frozen", "default", "frozen"),
+            ("default, torso free", "default", "free"),
+        ):
             r = solve_circle(c, label, method, True, torso, task)
             runs.append(OrientationRun(name, text[name], label, r.fraction_ok, r.mean_mm, r.max_mm))
         advance(tick)
@@ -86,15 +93,23 @@ def fig_orientation(res: Results):
     o = res.orientation
     names = list(dict.fromkeys(r.orientation for r in o.runs))
     methods = list(dict.fromkeys(r.method for r in o.runs))
-    colors = {"NR_JL (seed's)": COLORS["nr_jl"], "default, torso frozen": COLORS["default_frozen"],
-              "default, torso free": COLORS["default_free"]}
+    colors = {
+        "NR_JL (seed's)": COLORS["nr_jl"],
+        "default, torso frozen": COLORS["default_frozen"],
+        "default, torso free": COLORS["default_free"],
+    }
     fig, axes = new_figure(10.0, 4.2)
     ax = axes[0][0]
     w = 0.8 / len(methods)
     for j, m in enumerate(methods):
         vals = [next(r.fraction_ok for r in o.runs if r.orientation == nm and r.method == m) for nm in names]
-        bars = ax.bar(np.arange(len(names)) + (j - (len(methods) - 1) / 2) * w, np.array(vals) * 100, w,
-                      color=colors.get(m, "gray"), label=m)
+        bars = ax.bar(
+            np.arange(len(names)) + (j - (len(methods) - 1) / 2) * w,
+            np.array(vals) * 100,
+            w,
+            color=colors.get(m, "gray"),
+            label=m,
+        )
         ax.bar_label(bars, [f"{100 * v:.0f}" for v in vals], fontsize=7.5, padding=1)
     ax.set_xticks(np.arange(len(names)), names)
     ax.set_ylabel("circle points reached within the limits [%]")
@@ -119,21 +134,40 @@ def section(res: Results) -> list[Block]:
     pos_only = [x for x in o.runs if x.orientation == "position only"]
     return [
         Heading(3, "Does another hand orientation help?"),
-        Para("\u201cAs the algorithm needs an orientation of the end-effector, we could try to see if we can "
-             "improve the solution by taking another orientation.\u201d", "seed"),
-        Para(f"The circle of section 6.3.2 (radius {o.circle.radius * 100:g} cm, {o.circle.n} points) with five "
-             "orientations of the hand targets; the solvers and their parameters as in the torso question above "
-             "(position only: NR_JL with task weights 1, 1, 1, 0, 0, 0, the default method with "
-             "task_weights=\"position\"; a point then counts as reached on position alone)."),
-        Table(["orientation", "what it is"] + methods, rows,
-              "Share of the circle's points reached within the limits (mean distance) per orientation of the targets."),
+        Para(
+            "\u201cAs the algorithm needs an orientation of the end-effector, we could try to see if we can "
+            "improve the solution by taking another orientation.\u201d",
+            "seed",
+        ),
+        Para(
+            f"The circle of section 6.3.2 (radius {o.circle.radius * 100:g} cm, {o.circle.n} points) with five "
+            "orientations of the hand targets; the solvers and their parameters as in the torso question above "
+            "(position only: NR_JL with task weights 1, 1, 1, 0, 0, 0, the default method with "
+            'task_weights="position"; a point then counts as reached on position alone).'
+        ),
+        Table(
+            ["orientation", "what it is"] + methods,
+            rows,
+            "Share of the circle's points reached within the limits (mean distance) per orientation of the targets.",
+        ),
         Figure("orientation", "Points reached within the limits per orientation choice and solver."),
-        Para("Finding: the orientation decides everything. " + "; ".join(
-            f"{m}: best with \u201c{best_or[m].orientation}\u201d ({pct(best_or[m].fraction_ok)})" for m in methods)
-            + ". " + ("Dropping the orientation (position only) lets " + ", ".join(
-                f"{x.method} reach {pct(x.fraction_ok)}" for x in pos_only) + ". " if pos_only else "")
+        Para(
+            "Finding: the orientation decides everything. "
+            + "; ".join(
+                f"{m}: best with \u201c{best_or[m].orientation}\u201d ({pct(best_or[m].fraction_ok)})" for m in methods
+            )
+            + ". "
+            + (
+                "Dropping the orientation (position only) lets "
+                + ", ".join(f"{x.method} reach {pct(x.fraction_ok)}" for x in pos_only)
+                + ". "
+                if pos_only
+                else ""
+            )
             + "Orientations the hand cannot take at that place (the hanging hand's, the Webots identity) make "
-            "every solver fail, however good.", "finding"),
+            "every solver fail, however good.",
+            "finding",
+        ),
     ]
 
 

@@ -41,29 +41,48 @@ class SeedClaim:
 
 #: The seed's observations on the reaching grid, keyed by (lambda, initial elbow [rad]) (its section 6.3).
 SEED_REACH: dict[tuple[float, float], SeedClaim] = {
-    (0.0, 0.0): SeedClaim("Fig. 6.4", "NaN in the pseudo-inverse: the robot \u201cconvulses\u201d and falls",
-                          f"q becomes NaN, or a commanded joint speed above {VIOLENT_QDOT:g} rad/s"),
-    (0.1, 0.0): SeedClaim("Fig. 6.5", "the arm goes up vertically, then down until it stops; aligned with the cube, "
-                          "the elbow not bent",
-                          f"no convulsion (peak |q\u0307| \u2264 {VIOLENT_QDOT:g} rad/s), first motion vertical, "
-                          f"the hand peaks > 2 cm above its end, final elbow < {BENT_ELBOW} rad"),
-    (0.2, 0.0): SeedClaim("Fig. 6.6", "the same final position as with \u03bb = 0.1, but moving the arm laterally",
-                          "no convulsion, first motion lateral (y), and ends within 2 cm of the \u03bb = 0.1 "
-                          "run's end"),
-    (0.3, 0.0): SeedClaim("text", "like Fig. 6.6 but stuck with the arm horizontal: no convergence",
-                          "no convulsion, and not converged within the step budget"),
-    (0.2, 0.1): SeedClaim("text", "the same behaviour as Fig. 6.6",
-                          "no convulsion, first motion lateral (y), and ends within 2 cm of the "
-                          "\u03bb = 0.1, elbow 0 run's end"),
-    (0.2, 0.2): SeedClaim("text", "the same behaviour as Fig. 6.6",
-                          "no convulsion, first motion lateral (y), and ends within 2 cm of the "
-                          "\u03bb = 0.1, elbow 0 run's end"),
-    (0.2, 0.3): SeedClaim("Fig. 6.7", "folds the elbow, but does not really reach the point",
-                          f"no convulsion, final elbow \u2265 {BENT_ELBOW} rad and the hand ends > "
-                          f"{REACH_THRESHOLD * 1000:.0f} mm from the goal"),
-    (0.1, 0.3): SeedClaim("Fig. 6.8", "reaches the point with its hand (the seed's best parameters)",
-                          f"no convulsion, converged, and the hand ends \u2264 {REACH_THRESHOLD * 1000:.0f} mm "
-                          "from the goal"),
+    (0.0, 0.0): SeedClaim(
+        "Fig. 6.4",
+        "NaN in the pseudo-inverse: the robot \u201cconvulses\u201d and falls",
+        f"q becomes NaN, or a commanded joint speed above {VIOLENT_QDOT:g} rad/s",
+    ),
+    (0.1, 0.0): SeedClaim(
+        "Fig. 6.5",
+        "the arm goes up vertically, then down until it stops; aligned with the cube, the elbow not bent",
+        f"no convulsion (peak |q\u0307| \u2264 {VIOLENT_QDOT:g} rad/s), first motion vertical, "
+        f"the hand peaks > 2 cm above its end, final elbow < {BENT_ELBOW} rad",
+    ),
+    (0.2, 0.0): SeedClaim(
+        "Fig. 6.6",
+        "the same final position as with \u03bb = 0.1, but moving the arm laterally",
+        "no convulsion, first motion lateral (y), and ends within 2 cm of the \u03bb = 0.1 run's end",
+    ),
+    (0.3, 0.0): SeedClaim(
+        "text",
+        "like Fig. 6.6 but stuck with the arm horizontal: no convergence",
+        "no convulsion, and not converged within the step budget",
+    ),
+    (0.2, 0.1): SeedClaim(
+        "text",
+        "the same behaviour as Fig. 6.6",
+        "no convulsion, first motion lateral (y), and ends within 2 cm of the \u03bb = 0.1, elbow 0 run's end",
+    ),
+    (0.2, 0.2): SeedClaim(
+        "text",
+        "the same behaviour as Fig. 6.6",
+        "no convulsion, first motion lateral (y), and ends within 2 cm of the \u03bb = 0.1, elbow 0 run's end",
+    ),
+    (0.2, 0.3): SeedClaim(
+        "Fig. 6.7",
+        "folds the elbow, but does not really reach the point",
+        f"no convulsion, final elbow \u2265 {BENT_ELBOW} rad and the hand ends > "
+        f"{REACH_THRESHOLD * 1000:.0f} mm from the goal",
+    ),
+    (0.1, 0.3): SeedClaim(
+        "Fig. 6.8",
+        "reaches the point with its hand (the seed's best parameters)",
+        f"no convulsion, converged, and the hand ends \u2264 {REACH_THRESHOLD * 1000:.0f} mm from the goal",
+    ),
 }
 
 

@@ -38,8 +38,9 @@ def fig_reach_grid(res: Results):
                     M[a, b] = max(r.pos_error * 1000, 0.1) if r.finite else np.nan
                     mark = CHECK if r.converged else CROSS
                     txt = f"{mark} {r.steps} st\n{mm(r.pos_error)}" if r.finite else "NaN"
-                    ax.text(b, a, txt, ha="center", va="center", fontsize=8,
-                            color="black" if r.converged else "#5a0000")
+                    ax.text(
+                        b, a, txt, ha="center", va="center", fontsize=8, color="black" if r.converged else "#5a0000"
+                    )
             im = ax.imshow(M, cmap="RdYlGn_r", norm=norm, aspect="auto")
             ax.set_xticks(range(len(g.elbows)), [plain(e) for e in g.elbows])
             ax.set_yticks(range(len(g.lambdas)), [plain(v) for v in g.lambdas])
@@ -63,17 +64,36 @@ def fig_reach_paths(res: Results):
         for k, (lam, e) in enumerate(_SEED_CELLS):
             r = g.run(s, tol, lam, e)
             p = r.path[np.all(np.isfinite(r.path), axis=1)]
-            kw = dict(color=_CELL_COLORS[k], ls=_CELL_STYLES[k], lw=1.6 if k < 4 else 2.0,
-                      label=f"\u03bb={plain(lam)}, elbow {plain(e)}: {mm(r.pos_error)}")
+            kw = dict(
+                color=_CELL_COLORS[k],
+                ls=_CELL_STYLES[k],
+                lw=1.6 if k < 4 else 2.0,
+                label=f"\u03bb={plain(lam)}, elbow {plain(e)}: {mm(r.pos_error)}",
+            )
             front(axes[i][0], p, **kw)
             side(axes[i][1], p, **kw)
             for ax, f in ((axes[i][0], front), (axes[i][1], side)):
                 f(ax, p[-1], marker="o", ms=5, color=_CELL_COLORS[k], ls="none")
         for ax, f in ((axes[i][0], front), (axes[i][1], side)):
-            f(ax, g.run(s, tol, 0.0, 0.0).path[0], marker="s", ms=7, color="black", ls="none",
-              label="start, elbow 0 (q = 0)")
-            f(ax, g.run(s, tol, 0.1, 0.3).path[0], marker="s", ms=7, mfc="white", mec="black", ls="none",
-              label="start, elbow 0.3")
+            f(
+                ax,
+                g.run(s, tol, 0.0, 0.0).path[0],
+                marker="s",
+                ms=7,
+                color="black",
+                ls="none",
+                label="start, elbow 0 (q = 0)",
+            )
+            f(
+                ax,
+                g.run(s, tol, 0.1, 0.3).path[0],
+                marker="s",
+                ms=7,
+                mfc="white",
+                mec="black",
+                ls="none",
+                label="start, elbow 0.3",
+            )
             f(ax, g.goal[:3, 3], marker="*", ms=15, color=COLORS["goal"], ls="none", label="goal")
         name = "KDL 1.5 wdls" if s == "wdls" else "the seed's formula (dls)"
         dress_front(axes[i][0], f"{name}, e = {plain(tol)}: seen from the front{same}")

@@ -35,13 +35,21 @@ from ..plotting import COLORS, front, locator, new_figure, side
 from ..progress import Progress
 from .sim_circle_section import section
 
-__all__ = ["SIM_TRAJECTORY", "MODELS", "MODEL_COLORS", "RENDERED", "SimModelRun", "SimCircleExperiment", "sim_circle",
-           "EXPERIMENT"]
+__all__ = [
+    "SIM_TRAJECTORY",
+    "MODELS",
+    "MODEL_COLORS",
+    "RENDERED",
+    "SimModelRun",
+    "SimCircleExperiment",
+    "sim_circle",
+    "EXPERIMENT",
+]
 
 #: The joint trajectory sent to the simulated robots: section 6.3.2's default IK, torso frozen, within the limits.
 SIM_TRAJECTORY = "default, limits, torso frozen"
 TIP = "r_hand"
-ICUB_FRAME = "root"   # the frame the robots are built in (FRAME is its name on the page)
+ICUB_FRAME = "root"  # the frame the robots are built in (FRAME is its name on the page)
 #: The simulated robots, in the report's order: key -> (label, Webots variant or None for the DH model,
 #: gravity compensated).
 MODELS = {
@@ -52,8 +60,13 @@ MODELS = {
     "dh_nocomp": ("DH model, gravity not compensated", None, False),
 }
 #: One colour per simulated robot (plots and the markers of the rendered frames).
-MODEL_COLORS = {"dh": "#00838f", "printed": "#e41a1c", "corrected": "#984ea3", "corrected_axes": "#a65628",
-                "dh_nocomp": "#377eb8"}
+MODEL_COLORS = {
+    "dh": "#00838f",
+    "printed": "#e41a1c",
+    "corrected": "#984ea3",
+    "corrected_axes": "#a65628",
+    "dh_nocomp": "#377eb8",
+}
 #: The robots rendered (one frame each, at the last circle point after its hold).
 RENDERED = ("dh", "printed")
 #: The rendered frames' camera: along the MJCF's ``close`` camera, CAMERA_DISTANCE [m] from the point
@@ -194,13 +207,24 @@ def _camera(mj, sim, target):
 
 def _rgba(hex_color: str, alpha: float = 1.0) -> tuple:
     h = hex_color.lstrip("#")
-    return tuple(int(h[k:k + 2], 16) / 255.0 for k in (0, 2, 4)) + (alpha,)
+    return tuple(int(h[k : k + 2], 16) / 255.0 for k in (0, 2, 4)) + (alpha,)
 
 
-def sim_circle(circle: Circle, q, *, trajectory: str = "", models=tuple(MODELS), move_time: float = 0.4,
-               hold_time: float = 0.6, timestep: float = 0.002, bandwidth: float = 30.0, damping_ratio: float = 1.0,
-               render: bool = True, size: tuple[int, int] = (640, 480),
-               tick: Tick = None) -> SimCircleExperiment:
+def sim_circle(
+    circle: Circle,
+    q,
+    *,
+    trajectory: str = "",
+    models=tuple(MODELS),
+    move_time: float = 0.4,
+    hold_time: float = 0.6,
+    timestep: float = 0.002,
+    bandwidth: float = 30.0,
+    damping_ratio: float = 1.0,
+    render: bool = True,
+    size: tuple[int, int] = (640, 480),
+    tick: Tick = None,
+) -> SimCircleExperiment:
     """Send the circle's joint trajectory ``q`` (P, n) to each simulated robot of ``models`` and read the hand.
 
     ``models`` must start with ``"dh"`` (the others are measured against it) and hold ``"printed"``. One
@@ -223,10 +247,22 @@ def sim_circle(circle: Circle, q, *, trajectory: str = "", models=tuple(MODELS),
         label, variant, compensate = MODELS[key]
         t0 = time.perf_counter()
         tree = icub(frame=ICUB_FRAME) if variant is None else wb.webots_tree(variant, ICUB_FRAME)
-        r = mujoco_sim.simulate_circle(circle.poses, Q, frame=ICUB_FRAME, tip=TIP, tree=tree, model=key, gravity=True,
-                                       gravity_compensation=compensate, move_time=move_time, hold_time=hold_time,
-                                       timestep=timestep, bandwidth=bandwidth, damping_ratio=damping_ratio)
-        own = tree.fk(tree.embed(Q, a.joint_names), TIP)[:, :3, 3]   # the other joints at clip(neutral), as sent
+        r = mujoco_sim.simulate_circle(
+            circle.poses,
+            Q,
+            frame=ICUB_FRAME,
+            tip=TIP,
+            tree=tree,
+            model=key,
+            gravity=True,
+            gravity_compensation=compensate,
+            move_time=move_time,
+            hold_time=hold_time,
+            timestep=timestep,
+            bandwidth=bandwidth,
+            damping_ratio=damping_ratio,
+        )
+        own = tree.fk(tree.embed(Q, a.joint_names), TIP)[:, :3, 3]  # the other joints at clip(neutral), as sent
         path = r.log.tips[TIP][:, :3, 3]
         trace = path[np.linspace(0, len(path) - 1, min(len(path), 1500)).astype(int)]
         c, rad, nrm = _fit(r.simulated)
@@ -241,28 +277,58 @@ def sim_circle(circle: Circle, q, *, trajectory: str = "", models=tuple(MODELS),
             except Exception as exc:  # noqa: BLE001 (a GL failure comes as many types; the rest still reports)
                 render_reason = f"{type(exc).__name__}: {exc}"
         r.sim.close()
-        runs.append(SimModelRun(
-            model=key, label=label, gravity_compensation=compensate, simulated=r.simulated, own_kinematic=own,
-            settle_error=np.linalg.norm(r.simulated - own, axis=1),
-            vs_dh=np.linalg.norm(r.simulated - kinematic, axis=1),
-            trace=trace, centre=c, radius=rad, normal=nrm, tracking_max=float(np.max(r.tracking_error)),
-            seconds=time.perf_counter() - t0))
+        runs.append(
+            SimModelRun(
+                model=key,
+                label=label,
+                gravity_compensation=compensate,
+                simulated=r.simulated,
+                own_kinematic=own,
+                settle_error=np.linalg.norm(r.simulated - own, axis=1),
+                vs_dh=np.linalg.norm(r.simulated - kinematic, axis=1),
+                trace=trace,
+                centre=c,
+                radius=rad,
+                normal=nrm,
+                tracking_max=float(np.max(r.tracking_error)),
+                seconds=time.perf_counter() - t0,
+            )
+        )
         advance(tick)
     backend = mujoco_sim.gl_backend() if render else ""
     advance(tick)
     return SimCircleExperiment(
-        available=True, circle=circle, trajectory=trajectory, q=Q, within_limits=bool(np.all(within(a, Q))),
-        trajectory_error=float(np.max(np.linalg.norm(kinematic - circle.points, axis=1))), kinematic=kinematic,
-        runs=runs, move_time=float(move_time), hold_time=float(hold_time), timestep=float(timestep),
-        bandwidth=float(bandwidth), damping_ratio=float(damping_ratio), axis_angles=_axis_angles(), images=images,
+        available=True,
+        circle=circle,
+        trajectory=trajectory,
+        q=Q,
+        within_limits=bool(np.all(within(a, Q))),
+        trajectory_error=float(np.max(np.linalg.norm(kinematic - circle.points, axis=1))),
+        kinematic=kinematic,
+        runs=runs,
+        move_time=float(move_time),
+        hold_time=float(hold_time),
+        timestep=float(timestep),
+        bandwidth=float(bandwidth),
+        damping_ratio=float(damping_ratio),
+        axis_angles=_axis_angles(),
+        images=images,
         camera=f"the \u201cclose\u201d camera's direction, {CAMERA_DISTANCE:g} m from the circle",
-        render_reason=render_reason, backend=backend, mujoco_version=str(mj.__version__),
-        seconds=time.perf_counter() - t_all)
+        render_reason=render_reason,
+        backend=backend,
+        mujoco_version=str(mj.__version__),
+        seconds=time.perf_counter() - t_all,
+    )
 
 
 #: The simulated robots' markers in the plots: (marker, filled).
-_SIM_MARKERS = {"dh": ("o", True), "printed": ("D", True), "corrected": ("v", False), "corrected_axes": ("^", False),
-                "dh_nocomp": ("h", False)}
+_SIM_MARKERS = {
+    "dh": ("o", True),
+    "printed": ("D", True),
+    "corrected": ("v", False),
+    "corrected_axes": ("^", False),
+    "dh_nocomp": ("h", False),
+}
 
 
 def _sim_style(run, ms=5.5):
@@ -293,14 +359,39 @@ def fig_sim_circle(res: Results):
     e2 = fig.add_subplot(gs[1, 2], sharex=e1)
     for a, f in ((ax, front), (bx, side)):
         f(a, circle.dense(), color=COLORS["circle"], lw=4, alpha=0.85, label="the circle (section 6.3.2)", zorder=1)
-        f(a, circle.points, marker="s", ms=12, mfc="none", mec=COLORS["target"], mew=1.2, ls="none",
-          label="input points", zorder=3)
-        f(a, x.kinematic, marker="+", ms=15, mew=1.0, color=COLORS["target"], ls="none",
-          label="DH kinematic model at the joint values (KDL's answer)", zorder=5)
+        f(
+            a,
+            circle.points,
+            marker="s",
+            ms=12,
+            mfc="none",
+            mec=COLORS["target"],
+            mew=1.2,
+            ls="none",
+            label="input points",
+            zorder=3,
+        )
+        f(
+            a,
+            x.kinematic,
+            marker="+",
+            ms=15,
+            mew=1.0,
+            color=COLORS["target"],
+            ls="none",
+            label="DH kinematic model at the joint values (KDL's answer)",
+            zorder=5,
+        )
         for r in x.runs:
             f(a, r.trace, color=MODEL_COLORS[r.model], lw=0.6, alpha=0.35, zorder=2)
-            f(a, r.simulated, ls="none", label=f"simulated: {r.label}", zorder=4,
-              **_sim_style(r, ms=7.5 if r.model == "dh" else 5.5))
+            f(
+                a,
+                r.simulated,
+                ls="none",
+                label=f"simulated: {r.label}",
+                zorder=4,
+                **_sim_style(r, ms=7.5 if r.model == "dh" else 5.5),
+            )
     ax.set_xlim(yc + span / 2, yc - span / 2)
     ax.set_ylim(zc - span / 2, zc + span / 2)
     bx.set_xlim(xc + xspan / 2, xc - xspan / 2)
@@ -319,8 +410,10 @@ def fig_sim_circle(res: Results):
         st = _sim_style(r, ms=4.5)
         e1.plot(idx, np.maximum(r.vs_dh * 1000, floor), lw=1.2, **st)
         e2.plot(idx, np.maximum(r.settle_error * 1000, floor), lw=1.2, **st)
-    for e, title in ((e1, "settled hand \u2212 DH kinematic model (what KDL predicts)"),
-                     (e2, "settled hand \u2212 the simulated robot's own kinematics (the servos)")):
+    for e, title in (
+        (e1, "settled hand \u2212 DH kinematic model (what KDL predicts)"),
+        (e2, "settled hand \u2212 the simulated robot's own kinematics (the servos)"),
+    ):
         e.set_yscale("log")
         e.set_ylim(floor / 2, None)
         e.axhline(1.0, color="black", ls="--", lw=0.9)
@@ -331,8 +424,10 @@ def fig_sim_circle(res: Results):
     e2.set_xticks(idx)
     h, lab = ax.get_legend_handles_labels()
     fig.legend(h, lab, loc="outside lower center", ncol=4, frameon=False, fontsize=8.5)
-    fig.suptitle(f"The circle in MuJoCo: {circle.n} points, each a {x.move_time:g} s ramp of the servo targets and "
-                 f"a {x.hold_time:g} s hold; the hand read at the end of each hold")
+    fig.suptitle(
+        f"The circle in MuJoCo: {circle.n} points, each a {x.move_time:g} s ramp of the servo targets and "
+        f"a {x.hold_time:g} s hold; the hand read at the end of each hold"
+    )
     return fig
 
 
@@ -345,18 +440,28 @@ def fig_sim_frame(res: Results):
         r = x.run(k)
         ax.imshow(x.images[k])
         ax.set_axis_off()
-        ax.set_title(f"{r.label}: the hand settles up to {mm(r.vs_dh.max())}\nfrom the DH kinematic model's hand",
-                     fontsize=10)
-    fig.suptitle("MuJoCo, at the last circle point after its hold: yellow, the circle; dots, where the hand settled "
-                 "at every point", fontsize=11)
+        ax.set_title(
+            f"{r.label}: the hand settles up to {mm(r.vs_dh.max())}\nfrom the DH kinematic model's hand", fontsize=10
+        )
+    fig.suptitle(
+        "MuJoCo, at the last circle point after its hold: yellow, the circle; dots, where the hand settled "
+        "at every point",
+        fontsize=11,
+    )
     return fig
 
 
 def run(settings: Settings, res: Results, bar: Progress) -> SimCircleExperiment:
     with bar.stage("the circle in MuJoCo (servos, gravity)", len(MODELS) + 1):
         trajectory = res.circle_ik.by_label(SIM_TRAJECTORY)
-        return sim_circle(res.circle_ik.circle, trajectory.q, trajectory=trajectory.label,
-                          move_time=settings.sim_move_time, hold_time=settings.sim_hold_time, tick=bar)
+        return sim_circle(
+            res.circle_ik.circle,
+            trajectory.q,
+            trajectory=trajectory.label,
+            move_time=settings.sim_move_time,
+            hold_time=settings.sim_hold_time,
+            tick=bar,
+        )
 
 
 def drawn(res: Results) -> tuple[str, ...]:
@@ -373,6 +478,12 @@ def environment(res: Results) -> dict[str, str]:
     return {"mujoco": f"{x.mujoco_version} (OpenGL: {x.backend or 'none'})" if x.available else "not available"}
 
 
-EXPERIMENT = Experiment("simulation", section, run, anchor="sim-circle",
-                        figures={"sim_circle": fig_sim_circle, "sim_frame": fig_sim_frame}, drawn=drawn,
-                        environment=environment)
+EXPERIMENT = Experiment(
+    "simulation",
+    section,
+    run,
+    anchor="sim-circle",
+    figures={"sim_circle": fig_sim_circle, "sim_frame": fig_sim_frame},
+    drawn=drawn,
+    environment=environment,
+)

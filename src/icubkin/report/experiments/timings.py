@@ -18,8 +18,10 @@ def section(res: Results) -> list[Block]:
     return [
         Heading(2, "Run time and environment", "timings"),
         Table(["stage", "wall time"], rows),
-        Para(", ".join(f"{k} {v}" for k, v in m.items()) + ". Numba kernels compile on the first run "
-             "(cached afterwards), which adds to the first run's time."),
+        Para(
+            ", ".join(f"{k} {v}" for k, v in m.items()) + ". Numba kernels compile on the first run "
+            "(cached afterwards), which adds to the first run's time."
+        ),
     ]
 
 

@@ -86,7 +86,7 @@ def tree_study(pairs: int = 100, seed: int = 0, tick: Tick = None) -> TreeExperi
         "tree": "Tree IK, both hands at once, the torso shared and free (robot.ik({...}))",
         "chains, torso frozen at 0": "the seed's way: each arm chain with the torso frozen at 0",
         "right chain, then left chain": "right arm chain with the torso free, then the left arm chain with "
-                                        "the torso frozen where the right one left it",
+        "the torso frozen where the right one left it",
         "independent chains": "each chain on its own with the torso free; counts only if the two torsos agree",
     }
     return TreeExperiment(pairs, succ, float(np.median(agree)), secs, tree.q[0], np.stack([TR[0], TL[0]]), desc)
@@ -96,9 +96,14 @@ def fig_tree(res: Results):
     from ...viz import draw_views
 
     t = res.tree
-    return draw_views(robot(), t.example_q, targets=list(t.example_targets), frame_name=FRAME,
-                      labels=("tree IK solution",),
-                      title="Tree IK: both hands' poses at once (one of the random pairs; \u2715 the two targets)")
+    return draw_views(
+        robot(),
+        t.example_q,
+        targets=list(t.example_targets),
+        frame_name=FRAME,
+        labels=("tree IK solution",),
+        title="Tree IK: both hands' poses at once (one of the random pairs; \u2715 the two targets)",
+    )
 
 
 def section(res: Results) -> list[Block]:
@@ -106,21 +111,28 @@ def section(res: Results) -> list[Block]:
     tree_rows = [[k, tr.descriptions.get(k, ""), pct(v), f"{tr.seconds[k]:.2f} s"] for k, v in tr.success.items()]
     return [
         Heading(3, "Inverse kinematics for a tree: both hands at once"),
-        Para("\u201cBecause of lack of time, we could not test the inverse position kinematics for a tree, "
-             "but it might be interesting to test it and compare it with the inverse kinematics for a chain.\u201d",
-             "seed"),
-        Para(f"{tr.pairs} random reachable pairs: a configuration of the torso and both arms drawn uniformly within "
-             "the limits gives the two hand poses (position and orientation), so each pair is reachable at once by "
-             "construction. Success = both hands within the default tolerance (1e-5 m, 1e-4 rad) with one "
-             "configuration of the robot."),
+        Para(
+            "\u201cBecause of lack of time, we could not test the inverse position kinematics for a tree, "
+            "but it might be interesting to test it and compare it with the inverse kinematics for a chain.\u201d",
+            "seed",
+        ),
+        Para(
+            f"{tr.pairs} random reachable pairs: a configuration of the torso and both arms drawn uniformly within "
+            "the limits gives the two hand poses (position and orientation), so each pair is reachable at once by "
+            "construction. Success = both hands within the default tolerance (1e-5 m, 1e-4 rad) with one "
+            "configuration of the robot."
+        ),
         Table(["approach", "what it does", "success", "time"], tree_rows),
         Figure("tree_example", "One pair solved by the tree IK."),
-        Para(f"Finding: the tree IK solves {pct(tr.success.get('tree', 0))} of the pairs. Chain IK cannot do it "
-             f"alone: freezing the torso at 0 (the seed's way) solves {pct(tr.success['chains, torso frozen at 0'])}, "
-             f"solving the right arm first and then the left around its torso "
-             f"{pct(tr.success['right chain, then left chain'])}, and two independent chains each reach their hand "
-             f"but disagree on the shared torso by {tr.torso_mismatch:.2f} rad (median), so they are not one robot "
-             f"configuration ({pct(tr.success['independent chains'])}).", "finding"),
+        Para(
+            f"Finding: the tree IK solves {pct(tr.success.get('tree', 0))} of the pairs. Chain IK cannot do it "
+            f"alone: freezing the torso at 0 (the seed's way) solves {pct(tr.success['chains, torso frozen at 0'])}, "
+            f"solving the right arm first and then the left around its torso "
+            f"{pct(tr.success['right chain, then left chain'])}, and two independent chains each reach their hand "
+            f"but disagree on the shared torso by {tr.torso_mismatch:.2f} rad (median), so they are not one robot "
+            f"configuration ({pct(tr.success['independent chains'])}).",
+            "finding",
+        ),
     ]
 
 

@@ -24,7 +24,7 @@ at q = 0.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -71,12 +71,19 @@ def _head(T_torso_yaw_seed: np.ndarray) -> list[tuple[Segment, str]]:
     W = FRAME_ROTATIONS[IcubFrame.WEBOTS]
     C = FRAME_ROTATIONS[IcubFrame.ROOT]
     d2r = math.pi / 180.0
-    rows = {name: (np.array(pos, float), np.array(tables.HEAD_AXIS_CORRECTIONS.get(name, ax), float))
-            for name, pos, _, ax in tables.APPENDIX_B["head"]}
+    rows = {
+        name: (np.array(pos, float), np.array(tables.HEAD_AXIS_CORRECTIONS.get(name, ax), float))
+        for name, pos, _, ax in tables.APPENDIX_B["head"]
+    }
     parents = {
-        "neck_pitch": "torso_yaw", "neck_roll": "neck_pitch", "neck_yaw": "neck_roll",
-        "eyes_tilt": "head", "r_eye_version": "eyes_tilt", "r_eye_vergence": "r_eye_version",
-        "l_eye_version": "eyes_tilt", "l_eye_vergence": "l_eye_version",
+        "neck_pitch": "torso_yaw",
+        "neck_roll": "neck_pitch",
+        "neck_yaw": "neck_roll",
+        "eyes_tilt": "head",
+        "r_eye_version": "eyes_tilt",
+        "r_eye_vergence": "r_eye_version",
+        "l_eye_version": "eyes_tilt",
+        "l_eye_vergence": "l_eye_version",
     }
     # absolute q = 0 frames (seed frame) of every head segment: at the joint, axes of the root frame
     absolute = {"torso_yaw": T_torso_yaw_seed}
@@ -113,7 +120,7 @@ def _head(T_torso_yaw_seed: np.ndarray) -> list[tuple[Segment, str]]:
     return out
 
 
-@lru_cache(maxsize=None)
+@cache
 def _build(frame: IcubFrame, floating_base: bool) -> Tree:
     R = FRAME_ROTATIONS[frame]
     to_frame = spatial.frame(R)

@@ -58,7 +58,7 @@ vergence / 2``. :func:`build_ikin` returns a
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -77,11 +77,11 @@ __all__ = ["build_ikin", "ikin_tree", "VERSIONS", "PART_VERSIONS", "ARM", "LEG",
 # --------------------------------------------------------------------------------------------
 #: H0 rotations (iKinFwd.cpp): root frame -> first joint frame; legs add their translation.
 H0 = {
-    "v1": ((0, -1, 0, 0), (0, 0, -1, 0), (1, 0, 0, 0), (0, 0, 0, 1)),   # arms, eyes, inertial, torso (< 3)
+    "v1": ((0, -1, 0, 0), (0, 0, -1, 0), (1, 0, 0, 0), (0, 0, 0, 1)),  # arms, eyes, inertial, torso (< 3)
     "v3": ((0, 0, 1, 0), (0, -1, 0, 0), (1, 0, 0, 0), (0, 0, 0, 1)),
 }
 H0_LEG = {
-    "v1": ((1, 0, 0, 0), (0, 0, 1, 0.0681), (0, -1, 0, -0.1199), (0, 0, 0, 1)),   # right; left: -0.0681
+    "v1": ((1, 0, 0, 0), (0, 0, 1, 0.0681), (0, -1, 0, -0.1199), (0, 0, 0, 1)),  # right; left: -0.0681
     "v2.5": ((1, 0, 0, 0), (0, 0, 1, 0.0681), (0, -1, 0, -0.1199), (0, 0, 0, 1)),
     "v3": ((1, 0, 0, -0.0216), (0, 0, 1, 0.07365), (0, -1, 0, -0.0605), (0, 0, 0, 1)),
 }
@@ -105,7 +105,8 @@ def _arm_lt3(side: str, v: float):
 
 
 _ARM_V3 = {
-    "r": _TORSO_V3 + (
+    "r": _TORSO_V3
+    + (
         (-0.0304112, -0.161133, 75.489181, 165.0, -20.0, 60.0),
         (0.0, -0.163978, 90.0, -90.0, -90.0, 2.0),
         (0.0, 0.0, -90.0, -104.5, -5.0, 140.0),
@@ -115,7 +116,8 @@ _ARM_V3 = {
         (0.0, 0.0, 90.0, 90.0, -70.0, 25.0),
         (0.0625, 0.016, 0.0, 180.0, -15.0, 35.0),
     ),
-    "l": _TORSO_V3 + (
+    "l": _TORSO_V3
+    + (
         (0.0304112, -0.161133, -104.510819, 15.0, -20.0, 60.0),
         (0.0, 0.163978, 90.0, -90.0, -90.0, 2.0),
         (0.0, 0.0, 90.0, 75.5, -5.0, 140.0),
@@ -130,45 +132,88 @@ _ARM_V3 = {
 #: iCubArm rows (torso pitch, roll, yaw, then the 7 arm joints) per version and side.
 ARM = {
     (ver, side): (_arm_lt3(side, float(ver[1:])) if ver != "v3" else _ARM_V3[side])
-    for ver in ("v1", "v1.7", "v2", "v3") for side in ("r", "l")
+    for ver in ("v1", "v1.7", "v2", "v3")
+    for side in ("r", "l")
 }
 
 #: iCubLeg rows per version and side (hip pitch, roll, yaw, knee, ankle pitch, roll).
 LEG = {
-    ("v1", "r"): ((0.0, 0.0, 90.0, 90.0, -44.0, 132.0), (0.0, 0.0, 90.0, 90.0, -119.0, 17.0),
-                  (0.0, 0.2236, -90.0, -90.0, -79.0, 79.0), (-0.213, 0.0, 180.0, 90.0, -125.0, 0.0),
-                  (0.0, 0.0, 90.0, 0.0, -42.0, 21.0), (-0.041, 0.0, 180.0, 0.0, -24.0, 24.0)),
-    ("v1", "l"): ((0.0, 0.0, -90.0, 90.0, -44.0, 132.0), (0.0, 0.0, -90.0, 90.0, -119.0, 17.0),
-                  (0.0, -0.2236, 90.0, -90.0, -79.0, 79.0), (-0.213, 0.0, 180.0, 90.0, -125.0, 0.0),
-                  (0.0, 0.0, -90.0, 0.0, -42.0, 21.0), (-0.041, 0.0, 0.0, 0.0, -24.0, 24.0)),
-    ("v2.5", "r"): ((0.0, 0.0, 90.0, 90.0, -44.0, 132.0), (0.0, 0.0, 90.0, 90.0, -119.0, 17.0),
-                    (-0.0009175, 0.234545, -90.0, -90.0, -79.0, 79.0), (-0.2005, 0.0, 180.0, 90.0, -125.0, 0.0),
-                    (0.0, 0.0, 90.0, 0.0, -42.0, 21.0), (-0.06805, 0.0035, 180.0, 0.0, -24.0, 24.0)),
-    ("v2.5", "l"): ((0.0, 0.0, -90.0, 90.0, -44.0, 132.0), (0.0, 0.0, -90.0, 90.0, -119.0, 17.0),
-                    (-0.0009175, -0.234545, 90.0, -90.0, -79.0, 79.0), (-0.2005, 0.0, 180.0, 90.0, -125.0, 0.0),
-                    (0.0, 0.0, -90.0, 0.0, -42.0, 21.0), (-0.06805, -0.0035, 0.0, 0.0, -24.0, 24.0)),
-    ("v3", "r"): ((0.009, 0.0, 90.0, 90.0, -40.0, 125.0), (-0.015, 0.0106, 90.0, 90.0, 5.0, 111.0),
-                  (0.015, 0.2668, -90.0, -90.0, -62.5, 62.5), (-0.255988, 0.0062, 180.0, 90.0, -100.0, 0.0),
-                  (-0.035, 0.0, 90.0, 0.0, -40.0, 40.0), (-0.0532, 0.0, 180.0, 0.0, -20.0, 20.0)),
-    ("v3", "l"): ((0.009, 0.0, -90.0, 90.0, -40.0, 125.0), (-0.015, -0.0106, -90.0, 90.0, 5.0, 111.0),
-                  (0.015, -0.2668, 90.0, -90.0, -62.5, 62.5), (-0.255988, 0.0062, 180.0, 90.0, -100.0, 0.0),
-                  (-0.035, 0.0, -90.0, 0.0, -40.0, 40.0), (-0.0532, 0.0, 0.0, 0.0, -20.0, 20.0)),
+    ("v1", "r"): (
+        (0.0, 0.0, 90.0, 90.0, -44.0, 132.0),
+        (0.0, 0.0, 90.0, 90.0, -119.0, 17.0),
+        (0.0, 0.2236, -90.0, -90.0, -79.0, 79.0),
+        (-0.213, 0.0, 180.0, 90.0, -125.0, 0.0),
+        (0.0, 0.0, 90.0, 0.0, -42.0, 21.0),
+        (-0.041, 0.0, 180.0, 0.0, -24.0, 24.0),
+    ),
+    ("v1", "l"): (
+        (0.0, 0.0, -90.0, 90.0, -44.0, 132.0),
+        (0.0, 0.0, -90.0, 90.0, -119.0, 17.0),
+        (0.0, -0.2236, 90.0, -90.0, -79.0, 79.0),
+        (-0.213, 0.0, 180.0, 90.0, -125.0, 0.0),
+        (0.0, 0.0, -90.0, 0.0, -42.0, 21.0),
+        (-0.041, 0.0, 0.0, 0.0, -24.0, 24.0),
+    ),
+    ("v2.5", "r"): (
+        (0.0, 0.0, 90.0, 90.0, -44.0, 132.0),
+        (0.0, 0.0, 90.0, 90.0, -119.0, 17.0),
+        (-0.0009175, 0.234545, -90.0, -90.0, -79.0, 79.0),
+        (-0.2005, 0.0, 180.0, 90.0, -125.0, 0.0),
+        (0.0, 0.0, 90.0, 0.0, -42.0, 21.0),
+        (-0.06805, 0.0035, 180.0, 0.0, -24.0, 24.0),
+    ),
+    ("v2.5", "l"): (
+        (0.0, 0.0, -90.0, 90.0, -44.0, 132.0),
+        (0.0, 0.0, -90.0, 90.0, -119.0, 17.0),
+        (-0.0009175, -0.234545, 90.0, -90.0, -79.0, 79.0),
+        (-0.2005, 0.0, 180.0, 90.0, -125.0, 0.0),
+        (0.0, 0.0, -90.0, 0.0, -42.0, 21.0),
+        (-0.06805, -0.0035, 0.0, 0.0, -24.0, 24.0),
+    ),
+    ("v3", "r"): (
+        (0.009, 0.0, 90.0, 90.0, -40.0, 125.0),
+        (-0.015, 0.0106, 90.0, 90.0, 5.0, 111.0),
+        (0.015, 0.2668, -90.0, -90.0, -62.5, 62.5),
+        (-0.255988, 0.0062, 180.0, 90.0, -100.0, 0.0),
+        (-0.035, 0.0, 90.0, 0.0, -40.0, 40.0),
+        (-0.0532, 0.0, 180.0, 0.0, -20.0, 20.0),
+    ),
+    ("v3", "l"): (
+        (0.009, 0.0, -90.0, 90.0, -40.0, 125.0),
+        (-0.015, -0.0106, -90.0, 90.0, 5.0, 111.0),
+        (0.015, -0.2668, 90.0, -90.0, -62.5, 62.5),
+        (-0.255988, 0.0062, 180.0, 90.0, -100.0, 0.0),
+        (-0.035, 0.0, -90.0, 0.0, -40.0, 40.0),
+        (-0.0532, 0.0, 0.0, 0.0, -20.0, 20.0),
+    ),
 }
 
 
 def _eye(version: str, side: str):
     if version == "v1":
-        rows = _TORSO_LT3 + ((0.00231, -0.1933, -90.0, -90.0, -59.0, 59.0), (0.033, 0.0, 90.0, 90.0, -40.0, 30.0),
-                             (0.0, 0.001, -90.0, -90.0, -70.0, 60.0), (-0.054, 0.0825, -90.0, 90.0, -55.0, 55.0))
+        rows = _TORSO_LT3 + (
+            (0.00231, -0.1933, -90.0, -90.0, -59.0, 59.0),
+            (0.033, 0.0, 90.0, 90.0, -40.0, 30.0),
+            (0.0, 0.001, -90.0, -90.0, -70.0, 60.0),
+            (-0.054, 0.0825, -90.0, 90.0, -55.0, 55.0),
+        )
         d = 0.034 if side == "r" else -0.034
     elif version == "v2":
-        rows = _TORSO_LT3 + ((0.0, -0.2233, -90.0, -90.0, -59.0, 59.0), (0.0095, 0.0, 90.0, 90.0, -40.0, 30.0),
-                             (0.0, 0.0, -90.0, -90.0, -70.0, 60.0), (-0.0509, 0.08205, -90.0, 90.0, -55.0, 55.0))
+        rows = _TORSO_LT3 + (
+            (0.0, -0.2233, -90.0, -90.0, -59.0, 59.0),
+            (0.0095, 0.0, 90.0, 90.0, -40.0, 30.0),
+            (0.0, 0.0, -90.0, -90.0, -70.0, 60.0),
+            (-0.0509, 0.08205, -90.0, 90.0, -55.0, 55.0),
+        )
         d = 0.034 if side == "r" else -0.034
     else:
-        rows = _TORSO_V3 + ((-0.00486151, -0.26377, -90.0, 180.0, -20.0, 60.0), (0.0095, 0.0, 90.0, 90.0, -30.0, 22.0),
-                            (0.0, 0.0, -90.0, -90.0, -20.0, 20.0), (-0.0509, 0.08205, -90.0, 90.0, -45.0, 45.0))
-        d = 0.034 if side == "l" else -0.034          # iKin's v3 eyes swap the sign (their H0 differs)
+        rows = _TORSO_V3 + (
+            (-0.00486151, -0.26377, -90.0, 180.0, -20.0, 60.0),
+            (0.0095, 0.0, 90.0, 90.0, -30.0, 22.0),
+            (0.0, 0.0, -90.0, -90.0, -20.0, 20.0),
+            (-0.0509, 0.08205, -90.0, 90.0, -45.0, 45.0),
+        )
+        d = 0.034 if side == "l" else -0.034  # iKin's v3 eyes swap the sign (their H0 differs)
     return rows + ((0.0, d, -90.0, 0.0, -35.0, 15.0), (0.0, 0.0, 90.0, -90.0, -50.0, 50.0))
 
 
@@ -197,10 +242,12 @@ VERSIONS = {
 #: The versions each part accepts (iKin's names; v3 is kept as data only, see _V3_REFUSED).
 PART_VERSIONS = {"arms": ("v1", "v1.7", "v2"), "legs": ("v1", "v2.5"), "head": ("v1", "v2", "v2.5")}
 
-_V3_REFUSED = ("iKin's v3 (iCub 3) tables are kept as data (ARM, LEG, EYE, INERTIAL) but not built: no iCub 3 "
-               "URDF ships with icub-models to check them against, and iKin's v3 eye chain is not consistent as "
-               "published (its H0 keeps two entries of the v1 H0, so it is not a rotation; with the arm's v3 H0 "
-               "the 'right' eye lands on the left)")
+_V3_REFUSED = (
+    "iKin's v3 (iCub 3) tables are kept as data (ARM, LEG, EYE, INERTIAL) but not built: no iCub 3 "
+    "URDF ships with icub-models to check them against, and iKin's v3 eye chain is not consistent as "
+    "published (its H0 keeps two entries of the v1 H0, so it is not a rotation; with the arm's v3 H0 "
+    "the 'right' eye lands on the left)"
+)
 
 _ARM_JOINTS = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup", "wrist_pitch", "wrist_yaw")
 _LEG_JOINTS = ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")
@@ -221,8 +268,9 @@ def _link_frame(row, q: float = 0.0) -> np.ndarray:
 def _dh_segment(name: str, row, base=None) -> Segment:
     """iKin's link as a segment: joint about z of its root frame, limits on q, offset in the joint."""
     a, d, alpha, offset, lo, up = row
-    seg = Segment(name, Joint.rot_z(name, lower=_d2r(lo), upper=_d2r(up), offset=_d2r(offset)),
-                  spatial.dh(a, _d2r(alpha), d, 0.0))
+    seg = Segment(
+        name, Joint.rot_z(name, lower=_d2r(lo), upper=_d2r(up), offset=_d2r(offset)), spatial.dh(a, _d2r(alpha), d, 0.0)
+    )
     return seg if base is None else seg.transformed(base)
 
 
@@ -252,8 +300,10 @@ def _parts(version, arms, legs, head) -> dict[str, str]:
     if any(v in ("3", "3.0") for v in given):
         raise ModelError(_V3_REFUSED)
     if version in ("v2.6", "2.6", "v2.7", "2.7"):
-        raise ModelError(f"iKin has no {version} tables (its v2.x robots use arm v2, leg v2.5 and eye v2 rows); "
-                         f"use version='v2.5' (docs/icub_versions.md compares it with the v2.6/v2.7 URDFs)")
+        raise ModelError(
+            f"iKin has no {version} tables (its v2.x robots use arm v2, leg v2.5 and eye v2 rows); "
+            f"use version='v2.5' (docs/icub_versions.md compares it with the v2.6/v2.7 URDFs)"
+        )
     parts = dict(VERSIONS[_check_version(version, tuple(VERSIONS), "iKin robot version")])
     for key, val in (("arms", arms), ("legs", legs), ("head", head)):
         if val is not None:
@@ -261,7 +311,7 @@ def _parts(version, arms, legs, head) -> dict[str, str]:
     return parts
 
 
-@lru_cache(maxsize=None)
+@cache
 def _build(arms: str, legs: str, head: str, frame: IcubFrame, floating_base: bool) -> CoupledTree:
     v3 = arms == "v3"
     eye_ver = {"v1": "v1", "v2": "v2", "v2.5": "v2", "v3": "v3"}[head]
@@ -287,33 +337,44 @@ def _build(arms: str, legs: str, head: str, frame: IcubFrame, floating_base: boo
     tp, tr, ty = names
     tree = Tree("root", floating_base=floating_base)
     root = tree.root
-    segs = [_dh_segment(tp, torso[0], base=to_frame @ H0_arm), _dh_segment(tr, torso[1]),
-            _joint_segment(ty, arm_rows["r"][2])]
+    segs = [
+        _dh_segment(tp, torso[0], base=to_frame @ H0_arm),
+        _dh_segment(tr, torso[1]),
+        _joint_segment(ty, arm_rows["r"][2]),
+    ]
     tree = tree.add_chain(segs, root)
 
     for side in ("r", "l"):
         rows = arm_rows[side]
-        base = _link_frame(rows[2])           # this chain's torso-yaw frame at q = 0
-        chain = [_dh_segment(f"{side}_{j}", row, base=base if k == 0 else None)
-                 for k, (j, row) in enumerate(zip(_ARM_JOINTS, rows[3:]))]
+        base = _link_frame(rows[2])  # this chain's torso-yaw frame at q = 0
+        chain = [
+            _dh_segment(f"{side}_{j}", row, base=base if k == 0 else None)
+            for k, (j, row) in enumerate(zip(_ARM_JOINTS, rows[3:]))
+        ]
         tree = tree.add_chain(chain + [Segment(f"{side}_hand")], ty)
 
     for side in ("r", "l"):
         H = np.array(H0_LEG[legs], dtype=np.float64)
         if side == "l":
             H[1, 3] = -H[1, 3]
-        chain = [_dh_segment(f"{side}_{j}", row, base=to_frame @ H if k == 0 else None)
-                 for k, (j, row) in enumerate(zip(_LEG_JOINTS, LEG[legs, side]))]
+        chain = [
+            _dh_segment(f"{side}_{j}", row, base=to_frame @ H if k == 0 else None)
+            for k, (j, row) in enumerate(zip(_LEG_JOINTS, LEG[legs, side]))
+        ]
         tree = tree.add_chain(chain + [Segment(f"{side}_foot")], root)
 
     er = eye_rows["r"]
-    neck = [_dh_segment("neck_pitch", er[3], base=_link_frame(er[2])), _dh_segment("neck_roll", er[4]),
-            _joint_segment("neck_yaw", er[5])]
+    neck = [
+        _dh_segment("neck_pitch", er[3], base=_link_frame(er[2])),
+        _dh_segment("neck_roll", er[4]),
+        _joint_segment("neck_yaw", er[5]),
+    ]
     tree = tree.add_chain(neck, ty)
     # head centre (iCubHeadCenter): link 6 with d = 0, links 6 and 7 blocked at 0
     r6 = (er[6][0], 0.0) + er[6][2:]
-    tree = tree.add_segment(Segment("head", Joint.fixed("head"), _link_frame(er[5]) @ _link_frame(r6) @ _link_frame(er[7])),
-                            "neck_yaw")
+    tree = tree.add_segment(
+        Segment("head", Joint.fixed("head"), _link_frame(er[5]) @ _link_frame(r6) @ _link_frame(er[7])), "neck_yaw"
+    )
     tree = tree.add_segment(_dh_segment("eyes_tilt", r6, base=_link_frame(er[5])), "neck_yaw")
     for side in ("l", "r"):
         rows = eye_rows[side]
@@ -321,8 +382,9 @@ def _build(arms: str, legs: str, head: str, frame: IcubFrame, floating_base: boo
         assert a6 == 0.0
         # T6 = Rz(q + off) Tz(d) Rx(alpha) = [Rz(q + off) Rx(alpha)] [Rx(-alpha) Tz(d) Rx(alpha)]
         shift = spatial.rot_x(-alpha6) @ spatial.translation(0.0, 0.0, d6) @ spatial.rot_x(alpha6)
-        tree = tree.add_chain([_dh_segment(f"{side}_eye_pan", rows[7], base=shift), Segment(f"{side}_eye")],
-                              "eyes_tilt")
+        tree = tree.add_chain(
+            [_dh_segment(f"{side}_eye_pan", rows[7], base=shift), Segment(f"{side}_eye")], "eyes_tilt"
+        )
     HN = np.array(imu_hn, dtype=np.float64) @ spatial.translation(*imu_shift)
     tree = tree.add_segment(Segment("head_imu", Joint.fixed("head_imu"), _link_frame(imu_rows[5]) @ HN), "neck_yaw")
 
@@ -346,8 +408,15 @@ def _build(arms: str, legs: str, head: str, frame: IcubFrame, floating_base: boo
     return CoupledTree(tree, Coupling(names, actuated, A, None, lo, up))
 
 
-def build_ikin(version: str = "v2.5", frame: str = "root", floating_base: bool = False, *,
-               arms: str | None = None, legs: str | None = None, head: str | None = None) -> CoupledTree:
+def build_ikin(
+    version: str = "v2.5",
+    frame: str = "root",
+    floating_base: bool = False,
+    *,
+    arms: str | None = None,
+    legs: str | None = None,
+    head: str | None = None,
+) -> CoupledTree:
     """The whole iCub of iKin's tables for a hardware version.
 
     Args:

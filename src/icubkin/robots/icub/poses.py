@@ -19,15 +19,23 @@ from enum import Enum
 
 import numpy as np
 
-from ...control.trajectories import Circle, circle
 from ... import options
+from ...control.trajectories import Circle, circle
 from ...errors import UnknownNameError
 from ...model.chain import Chain
 from ...model.tree import Tree
 from .frames import FRAME_ROTATIONS, IcubFrame
 
-__all__ = ["TORSO_JOINTS", "REACH_ARM", "TorsoMode", "reaching_q", "reach_goal", "seed_circle", "torso_weights",
-           "backward"]
+__all__ = [
+    "TORSO_JOINTS",
+    "REACH_ARM",
+    "TorsoMode",
+    "reaching_q",
+    "reach_goal",
+    "seed_circle",
+    "torso_weights",
+    "backward",
+]
 
 TORSO_JOINTS = ("torso_pitch", "torso_roll", "torso_yaw")
 
@@ -75,8 +83,14 @@ def backward(frame: IcubFrame | str = IcubFrame.ROOT) -> np.ndarray:
     return FRAME_ROTATIONS[IcubFrame(frame)] @ np.array([0.0, 1.0, 0.0])
 
 
-def seed_circle(robot: Chain | Tree, tip: str = "r_hand", *, n: int = SEED_CIRCLE_POINTS,
-                radius: float = SEED_CIRCLE_RADIUS, frame: IcubFrame | str = IcubFrame.ROOT) -> Circle:
+def seed_circle(
+    robot: Chain | Tree,
+    tip: str = "r_hand",
+    *,
+    n: int = SEED_CIRCLE_POINTS,
+    radius: float = SEED_CIRCLE_RADIUS,
+    frame: IcubFrame | str = IcubFrame.ROOT,
+) -> Circle:
     """Our reading of the seed's circle: centre and orientation of :func:`reach_goal`, in the frontal plane.
 
     The plane's normal is the robot's backward direction in ``frame`` (the frame ``robot`` was built in).

@@ -52,23 +52,47 @@ VARIANTS = ("printed", "corrected", "corrected_axes", "dh")
 
 #: The parent node of each servo (None: the Webots model's origin, the middle of the torso).
 PARENTS: dict[str, str | None] = {
-    "torso_pitch": None, "torso_roll": "torso_pitch", "torso_yaw": "torso_roll",
-    "r_hip_pitch": None, "l_hip_pitch": None,
-    "neck_pitch": "torso_yaw", "neck_roll": "neck_pitch", "neck_yaw": "neck_roll", "eyes_tilt": "neck_yaw",
-    "r_eye_version": "eyes_tilt", "r_eye_vergence": "r_eye_version",
-    "l_eye_version": "eyes_tilt", "l_eye_vergence": "l_eye_version",
+    "torso_pitch": None,
+    "torso_roll": "torso_pitch",
+    "torso_yaw": "torso_roll",
+    "r_hip_pitch": None,
+    "l_hip_pitch": None,
+    "neck_pitch": "torso_yaw",
+    "neck_roll": "neck_pitch",
+    "neck_yaw": "neck_roll",
+    "eyes_tilt": "neck_yaw",
+    "r_eye_version": "eyes_tilt",
+    "r_eye_vergence": "r_eye_version",
+    "l_eye_version": "eyes_tilt",
+    "l_eye_vergence": "l_eye_version",
 }
 for _s in ("r", "l"):
-    _arm = ["torso_yaw"] + [f"{_s}_{j}" for j in ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow",
-                                                  "wrist_prosup", "wrist_pitch", "wrist_yaw")]
+    _arm = ["torso_yaw"] + [
+        f"{_s}_{j}"
+        for j in (
+            "shoulder_pitch",
+            "shoulder_roll",
+            "shoulder_yaw",
+            "elbow",
+            "wrist_prosup",
+            "wrist_pitch",
+            "wrist_yaw",
+        )
+    ]
     _leg: list[str | None] = [None]
     _leg += [f"{_s}_{j}" for j in ("hip_pitch", "hip_roll", "hip_yaw", "knee", "ankle_pitch", "ankle_roll")]
     for _c in (list[str | None](_arm), _leg):
         PARENTS.update({str(b): a for a, b in pairwise(_c)})
 
 #: End-effector frames hung on the last servo of a limb (Appendix B has none).
-TIPS = {"r_hand": "r_wrist_yaw", "l_hand": "l_wrist_yaw", "r_foot": "r_ankle_roll", "l_foot": "l_ankle_roll",
-        "r_eye": "r_eye_vergence", "l_eye": "l_eye_vergence"}
+TIPS = {
+    "r_hand": "r_wrist_yaw",
+    "l_hand": "l_wrist_yaw",
+    "r_foot": "r_ankle_roll",
+    "l_foot": "l_ankle_roll",
+    "r_eye": "r_eye_vergence",
+    "l_eye": "l_eye_vergence",
+}
 
 #: The typo fixes of ``"corrected"`` (Webots frame, metres), each with docs/appendix_b.md's item.
 CORRECTIONS: dict[str, dict[str, tuple[tuple[float, float, float], str]]] = {
@@ -151,8 +175,9 @@ def servos(variant: str = "printed") -> tuple[Servo, ...]:
         rows = {n: (t, tuple(lines[n][1])) for n, (t, _) in rows.items()}
     if variant == "dh":
         absolute = {n: lines[n][0] for n in rows}  # the DH frame origins, which Appendix B's coordinates read
-        rows = {n: (tuple(absolute[n] - (absolute[p] if (p := PARENTS[n]) else 0.0)), ax)
-                for n, (_, ax) in rows.items()}
+        rows = {
+            n: (tuple(absolute[n] - (absolute[p] if (p := PARENTS[n]) else 0.0)), ax) for n, (_, ax) in rows.items()
+        }
     return tuple(Servo(n, PARENTS[n], _vec3(t), _vec3(ax)) for n, (t, ax) in rows.items())
 
 
