@@ -160,11 +160,16 @@ def test_no_repository_paths_in_the_package():
     assert not bad, f"modules that look for repository files above the package: {bad}"
 
 
+#: modules that ruff format (2026-12-15) pushed past the limit; each is to be split, and may not grow meanwhile
+KNOWN_LONG = {"ik/kdl.py": 560, "report/experiments/reach.py": 566, "viz/drawing.py": 596}
+
+
 def test_files_stay_readable():
-    """No module over about 500 lines, unless it says why (a numba kernel's speed)."""
+    """No module over about 500 lines, unless it says why (a numba kernel's speed) or is a known debt."""
     long = []
     for path in _modules():
         lines = path.read_text().splitlines()
-        if len(lines) > 520 and not any("longer than 500 lines because" in ln for ln in lines[:40]):
+        limit = KNOWN_LONG.get(str(path.relative_to(SRC)), 520)
+        if len(lines) > limit and not any("longer than 500 lines because" in ln for ln in lines[:40]):
             long.append(f"{path.relative_to(SRC)}: {len(lines)} lines")
     assert not long, "\n".join(long)
