@@ -62,9 +62,9 @@ def _resolve(path: pathlib.Path, node: ast.ImportFrom) -> list[str]:
     return base + (node.module.split(".") if node.module else [])
 
 
-def _imports(path: pathlib.Path):
-    """(target package, imported names, line) for every icubkin import of ``path``."""
-    tree = ast.parse(path.read_text(), str(path))
+def _imports(path: pathlib.Path, source: str | None = None):
+    """(target package, imported names, line, module parts) for every icubkin import of ``path``."""
+    tree = ast.parse(path.read_text() if source is None else source, str(path))
     for node in ast.walk(tree):
         if isinstance(node, ast.ImportFrom):
             parts = _resolve(path, node)
@@ -73,7 +73,7 @@ def _imports(path: pathlib.Path):
             names = [a.name for a in node.names]
             if not parts:  # from . import x, y (the package root): each name is a package or a root name
                 for n in names:
-                    yield n, [], node.lineno, parts + [n]
+                    yield n, [n], node.lineno, parts + [n]
             else:
                 yield parts[0], names, node.lineno, parts
         elif isinstance(node, ast.Import):
@@ -93,28 +93,29 @@ def test_every_package_has_a_layer():
     assert packages <= set(LAYERS), f"packages without a layer: {sorted(packages - set(LAYERS))}"
 
 
-@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
-def test_imports_point_down(path):
+def upward_imports(path: pathlib.Path, source: str | None = None) -> list[str]:
+    """The imports of ``path`` that point up or sideways in :data:`LAYERS`."""
     own = _package(path)
     if own == ROOT:
-        return
+        return []
     bad = []
-    for _target, _names, line, parts in _imports(path):
+    for _target, _names, line, parts in _imports(path, source):
         tgt = _pkg_of(parts)
         if tgt in (own, ROOT, "__version__") or tgt not in LAYERS:
             continue
         if LAYERS[tgt] >= LAYERS[own]:
             bad.append(f"line {line}: {own} (layer {LAYERS[own]}) imports {'.'.join(parts)} (layer {LAYERS[tgt]})")
-    assert not bad, "\n".join(bad)
+    return bad
 
 
-@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
-def test_no_private_names_of_another_package(path):
+def private_uses(path: pathlib.Path, source: str | None = None) -> list[str]:
+    """Private names (``_x``) of another package that ``path`` imports or reads as attributes."""
     own = _package(path)
-    tree = ast.parse(path.read_text(), str(path))
+    text = path.read_text() if source is None else source
+    tree = ast.parse(text, str(path))
     bad = []
     aliases: dict[str, str] = {}  # local name -> the icubkin package it is a module of
-    for _target, names, line, parts in _imports(path):
+    for _target, names, line, parts in _imports(path, text):
         tgt = _pkg_of(parts)
         if tgt == own:
             continue
@@ -137,17 +138,36 @@ def test_no_private_names_of_another_package(path):
             and not node.attr.startswith("__")
         ):
             bad.append(f"line {node.lineno}: uses {node.value.id}.{node.attr}, private to {aliases[node.value.id]}")
+    return bad
+
+
+@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
+def test_imports_point_down(path):
+    bad = upward_imports(path)
     assert not bad, "\n".join(bad)
 
 
-def test_the_checker_sees_a_violation(tmp_path):
-    """The checker itself: an upward import and a private name are caught (else the tests above prove nothing)."""
-    fake = SRC / "model" / "_architecture_probe.py"
-    assert not fake.exists()
-    tree = ast.parse("from ..ik.position import solve_default\nfrom ..sim import _backend\n")
-    node_up, node_private = tree.body
-    assert _pkg_of(_resolve(fake, node_up)) == "ik" and LAYERS["ik"] > LAYERS["model"]
-    assert _resolve(fake, node_private) == ["sim"] and node_private.names[0].name.startswith("_")
+@pytest.mark.parametrize("path", _modules(), ids=lambda p: str(p.relative_to(SRC)))
+def test_no_private_names_of_another_package(path):
+    bad = private_uses(path)
+    assert not bad, "\n".join(bad)
+
+
+def test_the_checker_sees_a_violation():
+    """The checkers themselves, on sources that break the rules (else the tests above prove nothing)."""
+    probe = SRC / "model" / "probe.py"  # never written: the source is given
+    assert upward_imports(probe, "from ..ik.position import solve_default\n") == [
+        "line 1: model (layer 3) imports ik.position (layer 6)"
+    ]
+    assert upward_imports(probe, "def f():\n    import icubkin.sim.render\n") == [
+        "line 2: model (layer 3) imports sim.render (layer 9)"
+    ]
+    assert len(private_uses(SRC / "report" / "probe.py", "from ..sim import _backend\n")) == 1
+    assert len(private_uses(SRC / "report" / "probe.py", "from .. import sim\nsim._backend.x()\n")) == 1
+    viz = SRC / "viz" / "probe.py"
+    assert upward_imports(viz, "from ..sim import render\n")  # a sibling of the same layer
+    assert not upward_imports(probe, "from .joint import Joint\nfrom ..errors import ModelError\n")
+    assert not private_uses(SRC / "model" / "probe.py", "from ._names import JointSet\n")  # its own package
 
 
 def test_no_repository_paths_in_the_package():

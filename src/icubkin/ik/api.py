@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .. import options
-from ..errors import ModelError, ShapeError
+from ..errors import ModelError, ShapeError, UnknownNameError
 from ..kinematics import Data, jacobian
 from ..model.compiled import ModelKind
 from .result import IKResult
@@ -118,7 +118,8 @@ def ik(
             raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
         tips = tuple(targets)
         for t in tips:
-            model.segment_index(t) if t != model.base_name else None
+            if t != model.base_name:
+                model.segment_index(t)  # raises UnknownNameError with close names
         poses = [targets[t] for t in tips]
     elif model.kind is ModelKind.CHAIN:
         tips, poses = (str(model.tip_name),), [targets]
@@ -155,8 +156,6 @@ def _task_weights(task_weights, tips: tuple[str, ...]) -> list[np.ndarray]:
     if isinstance(task_weights, Mapping):
         unknown = set(task_weights) - set(tips)
         if unknown:
-            from ..errors import UnknownNameError
-
             raise UnknownNameError(sorted(unknown)[0], tips, "tip")
         return [task_weight_vector(task_weights.get(t)) for t in tips]
     return [task_weight_vector(task_weights) for _ in tips]
@@ -294,9 +293,7 @@ def ik_velocity(
         joint_weights = joint_weight_vector(joint_weights, model.joint_names)
     if isinstance(task_weights, str):
         task_weights = task_weight_vector(task_weights)
-    J = jacobian(model, q, tip)
-    if np.shape(q)[-1:] != (model.nq,):
-        raise ShapeError(f"q must have shape (..., {model.nq}), got {np.shape(q)}")
+    J = jacobian(model, q, tip)  # checks q
     return solve_velocity(
         J,
         twist,

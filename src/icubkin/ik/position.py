@@ -16,12 +16,12 @@ from .. import spatial
 from ..errors import ModelError, ShapeError
 from ..kernels import ik as kernel
 from ..kernels.threads import prepare_parallel
-from ..kinematics import Data
+from ..kinematics import Data, fk
 from ..kinematics.inputs import as_float, non_finite_error
 from ..model.compiled import Model
-from .result import IKReason, IKResult, pose_errors
+from .result import IKReason, IKResult
 
-__all__ = ["solve_default"]
+__all__ = ["solve_default", "used_joints", "weighted_errors"]
 
 _STATUS = {
     kernel.CONVERGED: IKReason.CONVERGED,
@@ -196,8 +196,6 @@ def solve_default(
 
 def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch) -> IKResult:
     """Every joint weight is 0: success where the start already meets every target, else refused."""
-    from ..kinematics import fk
-
     pos = np.zeros(len(Q0))
     rot = np.zeros(len(Q0))
     for t, tip in enumerate(tips):
@@ -216,8 +214,6 @@ def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, ba
 
 def weighted_errors(T, target, task_weights) -> tuple[np.ndarray, np.ndarray]:
     """The default solver's errors: position and rotation-vector norms on the weighted axes [m, rad]."""
-    from ..kernels.ik import rotation_error
-
     T = np.asarray(T).reshape(-1, 4, 4)
     target = np.asarray(target).reshape(-1, 4, 4)
     w = np.asarray(task_weights)
@@ -225,9 +221,6 @@ def weighted_errors(T, target, task_weights) -> tuple[np.ndarray, np.ndarray]:
     rv = np.empty(3)
     rot = np.empty(len(T))
     for b in range(len(T)):
-        rotation_error(np.ascontiguousarray(T[b, :3, :3]), np.ascontiguousarray(target[b, :3, :3]), rv)
+        kernel.rotation_error(np.ascontiguousarray(T[b, :3, :3]), np.ascontiguousarray(target[b, :3, :3]), rv)
         rot[b] = np.linalg.norm(rv * (w[3:] > 0))
     return np.linalg.norm(dp, axis=-1), rot
-
-
-__all__ += ["used_joints", "weighted_errors", "pose_errors"]

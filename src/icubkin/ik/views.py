@@ -25,12 +25,10 @@ def as_model(x) -> Model:
 
 
 @dataclass(frozen=True)
-class ChainView:
-    """A chain model's tip: ``fk(q)`` (..., 4, 4), ``jacobian(q, with_pose=False)`` (..., 6, nq)."""
+class _ModelSizes:
+    """The model's sizes, limits and names, as KDL's solvers read them from a chain or tree."""
 
     model: Model
-    fk: Any
-    jacobian: Any
 
     @property
     def nq(self) -> int:
@@ -47,6 +45,14 @@ class ChainView:
     @property
     def joint_names(self) -> tuple[str, ...]:
         return self.model.joint_names
+
+
+@dataclass(frozen=True)
+class ChainView(_ModelSizes):
+    """A chain model's tip: ``fk(q)`` (..., 4, 4), ``jacobian(q, with_pose=False)`` (..., 6, nq)."""
+
+    fk: Any
+    jacobian: Any
 
 
 def chain_view(x) -> ChainView:
@@ -58,32 +64,14 @@ def chain_view(x) -> ChainView:
 
 
 @dataclass(frozen=True)
-class TreeView:
+class TreeView(_ModelSizes):
     """Any tip of a model: ``fk(q, tip)``, ``jacobian(q, tip)``."""
-
-    model: Model
 
     def fk(self, q, tip: str) -> np.ndarray:
         return fk(self.model, q, tip)
 
     def jacobian(self, q, tip: str) -> np.ndarray:
         return jacobian(self.model, q, tip)
-
-    @property
-    def nq(self) -> int:
-        return self.model.nq
-
-    @property
-    def lower(self) -> np.ndarray:
-        return self.model.lower
-
-    @property
-    def upper(self) -> np.ndarray:
-        return self.model.upper
-
-    @property
-    def joint_names(self) -> tuple[str, ...]:
-        return self.model.joint_names
 
     @property
     def segment_names(self) -> tuple[str, ...]:

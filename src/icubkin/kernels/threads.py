@@ -19,14 +19,15 @@ import numba
 __all__ = ["prepare_parallel", "DEFAULT_LAYER"]
 
 DEFAULT_LAYER = "workqueue"
-_prepared = [False]
+_prepared = False
 
 
 def prepare_parallel() -> None:
     """Pick icubkin's default threading layer if nobody has chosen one (once per process)."""
-    if _prepared[0]:
+    global _prepared
+    if _prepared:
         return
-    _prepared[0] = True
+    _prepared = True
     config = numba.config  # attributes created at run time from the environment: not visible to mypy
     if "NUMBA_THREADING_LAYER" not in os.environ and getattr(config, "THREADING_LAYER", "default") == "default":
         setattr(config, "THREADING_LAYER", DEFAULT_LAYER)  # noqa: B010

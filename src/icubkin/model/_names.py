@@ -61,6 +61,16 @@ def q_from_mapping(
     return q
 
 
+def columns_of(names: Sequence[str], index: Mapping[str, int], all_names: Sequence[str]) -> np.ndarray:
+    """(k,) the q columns of the joints ``names``, given ``{joint name: column}``; unknown names raise."""
+    out = np.empty(len(names), dtype=np.int64)
+    for k, name in enumerate(names):
+        if name not in index:
+            raise UnknownNameError(name, all_names, "joint")
+        out[k] = index[name]
+    return out
+
+
 def sample_within(lower: np.ndarray, upper: np.ndarray, n: int | None, seed) -> np.ndarray:
     """Uniform random q within the limits ((n, dof) or (dof,)); unlimited joints take [-pi, pi]."""
     if n is not None:
@@ -129,13 +139,7 @@ class JointSet:
 
     def columns(self, names: Sequence[str]) -> np.ndarray:
         """Indices (k,) into ``q`` of the joints ``names`` (e.g. a chain's ``joint_names`` in a tree)."""
-        index = self._q_index
-        out = np.empty(len(names), dtype=np.int64)
-        for k, name in enumerate(names):
-            if name not in index:
-                raise UnknownNameError(name, self.joint_names, "joint")
-            out[k] = index[name]
-        return out
+        return columns_of(names, self._q_index, self.joint_names)
 
     @cached_property
     def _q_index(self) -> dict[str, int]:
@@ -148,12 +152,12 @@ class JointSet:
         the chain-to-tree map: ``tree.embed(q_chain, chain.joint_names)``.
         """
         cols = self.columns(names)
-        part = np.asarray(q_part, dtype=np.float64)
+        part = real_array(q_part, "q_part")
         if part.shape[-1:] != (len(cols),):
             raise ShapeError(
                 f"q_part must have shape (..., {len(cols)}) for joints {', '.join(names)}; got {part.shape}"
             )
-        base = self.clip(self.neutral()) if q is None else np.asarray(q, dtype=np.float64)
+        base = self.clip(self.neutral()) if q is None else real_array(q, "q")
         if base.shape[-1:] != (self.nq,):
             raise ShapeError(f"q must have shape (..., {self.nq}), got {base.shape}")
         out = np.array(np.broadcast_to(base, np.broadcast_shapes(base.shape[:-1], part.shape[:-1]) + (self.nq,)))
@@ -162,7 +166,7 @@ class JointSet:
 
     def take(self, q, names: Sequence[str]) -> np.ndarray:
         """The values (..., len(names)) of the joints ``names`` in this model's q (..., nq)."""
-        q = np.asarray(q, dtype=np.float64)
+        q = real_array(q, "q")
         if q.shape[-1:] != (self.nq,):
             raise ShapeError(f"q must have shape (..., {self.nq}), got {q.shape}")
         return q[..., self.columns(names)]

@@ -31,6 +31,7 @@ import numpy as np
 
 from .. import spatial
 from ..errors import ShapeError, UnknownNameError
+from ._names import columns_of
 from .joint import JointType
 from .segment import Segment
 
@@ -183,12 +184,7 @@ class Model:
         index = self.cache.get("q_index")
         if index is None:
             index = self.cache["q_index"] = {n: i for i, n in enumerate(self.joint_names)}
-        out = np.empty(len(names), dtype=np.int64)
-        for k, name in enumerate(names):
-            if name not in index:
-                raise UnknownNameError(name, self.joint_names, "joint")
-            out[k] = index[name]
-        return out
+        return columns_of(names, index, self.joint_names)
 
     # --- tips -----------------------------------------------------------------------------------------
     def segment_index(self, name: str) -> int:

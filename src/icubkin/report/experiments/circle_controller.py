@@ -92,69 +92,25 @@ class CircleControllerExperiment(ByLabel):
     params: dict
 
 
+_SPEC_KEYS = ("label", "figure", "solver", "lam", "limits", "budget", "tolerance")
+
+
 def default_controller_specs(budgets=(16, 100, 1000)) -> list[dict]:
     """The runs of section 6.3.1: budgets at lambda 0.1, lambda 0.2 vs 0.1, no limits, both solvers, the seed's e."""
     big = max(budgets)
-    specs = [
-        dict(
-            label=f"wdls \u03bb=0.1, {b} steps/point",
-            figure="6.3.1 (budgets)",
-            solver="wdls",
-            lam=0.1,
-            limits=True,
-            budget=b,
-            tolerance=STRICT_TOLERANCE,
-        )
+    # label, figure, solver, lambda, joint limits, steps per point, tolerance e
+    rows = [
+        (f"wdls \u03bb=0.1, {b} steps/point", "6.3.1 (budgets)", "wdls", 0.1, True, b, STRICT_TOLERANCE)
         for b in budgets
     ]
-    specs += [
-        dict(
-            label=f"wdls \u03bb=0.2, {big} steps/point",
-            figure="Fig. 6.10",
-            solver="wdls",
-            lam=0.2,
-            limits=True,
-            budget=big,
-            tolerance=STRICT_TOLERANCE,
-        ),
-        dict(
-            label=f"wdls \u03bb=0.1, no limits, {big}",
-            figure="Fig. 6.12",
-            solver="wdls",
-            lam=0.1,
-            limits=False,
-            budget=big,
-            tolerance=STRICT_TOLERANCE,
-        ),
-        dict(
-            label=f"dls \u03bb=0.1, {big} steps/point",
-            figure="Fig. 6.11 (seed's formula)",
-            solver="dls",
-            lam=0.1,
-            limits=True,
-            budget=big,
-            tolerance=STRICT_TOLERANCE,
-        ),
-        dict(
-            label=f"dls \u03bb=0.2, {big} steps/point",
-            figure="Fig. 6.10 (seed's formula)",
-            solver="dls",
-            lam=0.2,
-            limits=True,
-            budget=big,
-            tolerance=STRICT_TOLERANCE,
-        ),
-        dict(
-            label=f"wdls \u03bb=0.1, e=0.1, {big}",
-            figure="Fig. 6.11 (seed's e)",
-            solver="wdls",
-            lam=0.1,
-            limits=True,
-            budget=big,
-            tolerance=SEED_TOLERANCE,
-        ),
+    rows += [
+        (f"wdls \u03bb=0.2, {big} steps/point", "Fig. 6.10", "wdls", 0.2, True, big, STRICT_TOLERANCE),
+        (f"wdls \u03bb=0.1, no limits, {big}", "Fig. 6.12", "wdls", 0.1, False, big, STRICT_TOLERANCE),
+        (f"dls \u03bb=0.1, {big} steps/point", "Fig. 6.11 (seed's formula)", "dls", 0.1, True, big, STRICT_TOLERANCE),
+        (f"dls \u03bb=0.2, {big} steps/point", "Fig. 6.10 (seed's formula)", "dls", 0.2, True, big, STRICT_TOLERANCE),
+        (f"wdls \u03bb=0.1, e=0.1, {big}", "Fig. 6.11 (seed's e)", "wdls", 0.1, True, big, SEED_TOLERANCE),
     ]
-    return specs
+    return [dict(zip(_SPEC_KEYS, row)) for row in rows]
 
 
 def circle_controller(
