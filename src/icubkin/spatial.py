@@ -227,7 +227,7 @@ def diff(T1, T2, dt: float = 1.0) -> np.ndarray:
     (v, w) is expressed in ``a`` with its reference point at the origin of
     ``T1``: ``v = (p2 - p1) / dt`` and ``w = R1 log(R1^T R2) / dt``.
     The logarithm is exact (scipy); KDL's ``GetRot`` reads angles below about
-    5e-7 rad as zero and may flip the axis at pi. :func:`icubkin.ik.kdl.kdl_diff`
+    5e-7 rad as zero and may flip the axis at pi. :func:`icubkin.ik.kdl_diff.kdl_diff`
     reproduces KDL bit for bit, for the KDL-faithful solvers.
     """
     T1 = np.asarray(T1, dtype=np.float64)
