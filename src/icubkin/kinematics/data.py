@@ -36,7 +36,7 @@ class Data:
         self.T = np.empty((4, 4))
         self.J = np.empty((6, model.nq))
         self.q = np.empty(model.nq)
-        self._work: dict[int, np.ndarray] = {}
+        self._work = np.empty(0)
 
     def for_model(self, model: Model) -> Data:
         """``self``, after checking that it was made for ``model``."""
@@ -46,10 +46,9 @@ class Data:
 
     def work(self, size: int) -> np.ndarray:
         """A float64 scratch vector of at least ``size`` entries (kept for the next call)."""
-        buf = self._work.get(0)
-        if buf is None or buf.shape[0] < size:
-            buf = self._work[0] = np.empty(size)
-        return buf
+        if self._work.shape[0] < size:
+            self._work = np.empty(size)
+        return self._work
 
     def __repr__(self) -> str:
         return f"Data({self.model!r})"

@@ -79,10 +79,7 @@ class Chain(_names.JointSet):
     @cached_property
     def model(self) -> Model:
         """The compiled :class:`~icubkin.model.compiled.Model` of this chain (``icubkin.compile(chain)``)."""
-        cols, k = [], 0
-        for s in self._segments:
-            cols.append(k if s.joint.is_moving else -1)
-            k += s.joint.is_moving
+        cols = [self._q_index[s.joint.name] if s.joint.is_moving else -1 for s in self._segments]
         parents = list(range(-1, len(self._segments) - 1))
         return compile_segments(
             self._segments,
