@@ -11,8 +11,8 @@ FRAME = "iCub root frame"
 CHECK, CROSS = "\u2713", "\u2717"
 
 
-def mm(x_m: float) -> str:
-    """A distance given in metres, written in millimetres with sensible digits."""
+def mm(x_m: float | None) -> str:
+    """A distance given in metres, written in millimetres with sensible digits ("NaN" for None or NaN)."""
     if x_m is None or not np.isfinite(x_m):
         return "NaN"
     v = float(x_m) * 1000.0
@@ -25,8 +25,8 @@ def mm(x_m: float) -> str:
     return f"{v:.0e} mm"
 
 
-def rad(x: float) -> str:
-    """An angle [rad] with sensible digits."""
+def rad(x: float | None) -> str:
+    """An angle [rad] with sensible digits ("NaN" for None or NaN)."""
     if x is None or not np.isfinite(x):
         return "NaN"
     return f"{x:.3f} rad" if abs(x) >= 0.0995 or x == 0 else (f"{x:.4f} rad" if abs(x) >= 0.001 else f"{x:.0e} rad")

@@ -7,9 +7,14 @@ colour per method throughout (:data:`COLORS`). Each experiment of
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from .formatting import FRAME
+
+if TYPE_CHECKING:  # matplotlib is imported where a figure is drawn, never on import
+    from matplotlib.typing import RcKeyType
 
 __all__ = ["COLORS", "STYLE", "new_figure", "front", "side", "dress_front", "dress_side", "locator", "circle_pairs"]
 
@@ -29,7 +34,7 @@ COLORS = {
 }
 
 #: The matplotlib style of every figure (an ``rc_context``).
-STYLE = {
+STYLE: dict[RcKeyType, Any] = {
     "font.size": 10,
     "axes.titlesize": 10.5,
     "axes.labelsize": 10,
@@ -113,12 +118,10 @@ def circle_pairs(circle, items, per_row: int, title: str, legend_cols: int = 4):
     fig = MplFigure(figsize=(sum(ratios) / span * 2.9 + 0.6 * per_row, 3.55 * nrows + 1.0), layout="constrained")
     FigureCanvasAgg(fig)
     gs = fig.add_gridspec(nrows, 2 * per_row, width_ratios=ratios)
-    first = None
     for k, (ttl, targets, reached, color, path) in enumerate(items):
         row, col = divmod(k, per_row)
         ax = fig.add_subplot(gs[row, 2 * col])
         bx = fig.add_subplot(gs[row, 2 * col + 1], sharey=ax)
-        first = first or ax
         for a, f in ((ax, front), (bx, side)):
             f(a, circle.dense(), color=COLORS["circle"], lw=4, alpha=0.85, label="circle", zorder=1)
             if path is not None and len(path):
@@ -149,7 +152,7 @@ def circle_pairs(circle, items, per_row: int, title: str, legend_cols: int = 4):
             a.xaxis.set_major_locator(locator())
         ax.set_title(ttl, fontsize=8.5, loc="left")
         bx.set_title("side", fontsize=8)
-    h, lab = first.get_legend_handles_labels()
+    h, lab = fig.axes[0].get_legend_handles_labels()  # the first item's front view
     fig.legend(h, lab, loc="outside lower center", ncol=legend_cols, frameon=False)
     fig.suptitle(title)
     return fig

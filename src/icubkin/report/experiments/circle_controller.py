@@ -57,8 +57,9 @@ class CircleControllerRun(Distances):
         label, figure: what it reproduces. solver, lam, limits (joint limits clamped), budget (steps per
         point), tolerance (e). targets (P, 3), reached (P, 3) [m], distances (P,) [m], converged (P,).
         steps: total steps. touched_lower / touched_upper: arm joints that sat on that limit at some step.
-        outside: joints that left their limits (runs without limits). path: (S, 3) every hand position.
-        seconds: wall time.
+        outside: joints that left their limits (runs without limits). path: (S, 3) every hand position [m],
+        its first ``approach_steps`` rows the way to the first point. steps_per_point: (P,) steps taken per
+        point. seconds: wall time.
     """
 
     label: str
@@ -72,14 +73,14 @@ class CircleControllerRun(Distances):
     reached: np.ndarray = field(repr=False)
     distances: np.ndarray = field(repr=False)
     converged: np.ndarray = field(repr=False)
+    path: np.ndarray = field(repr=False)
+    steps_per_point: np.ndarray = field(repr=False)
     steps: int = 0
     touched_lower: tuple[str, ...] = ()
     touched_upper: tuple[str, ...] = ()
     outside: tuple[str, ...] = ()
-    path: np.ndarray = field(repr=False, default=None)
     approach_steps: int = 0
     seconds: float = 0.0
-    steps_per_point: np.ndarray = field(repr=False, default=None)
 
 
 @dataclass(frozen=True)
@@ -169,7 +170,7 @@ def fig_circle_controller(res: Results):
     cc = res.circle_controller
     items = []
     for r in cc.runs:
-        path = r.path[r.approach_steps :] if r.path is not None else None
+        path = r.path[r.approach_steps :]
         items.append(
             (
                 f"{r.label}\n{'limits' if r.limits else 'no limits'}, e = {plain(r.tolerance)}: "

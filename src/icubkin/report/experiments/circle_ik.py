@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Required, TypedDict
 
 import numpy as np
 
@@ -67,8 +68,8 @@ class CircleIKRun(Distances):
     rot_errors: np.ndarray = field(repr=False)
     within_limits: np.ndarray = field(repr=False)
     solver_success: np.ndarray = field(repr=False)
+    ok: np.ndarray = field(repr=False)
     reasons: tuple[str, ...] = ()
-    ok: np.ndarray = field(repr=False, default=None)
     at_limits: tuple[str, ...] = ()
     outside: tuple[str, ...] = ()
     seconds: float = 0.0
@@ -150,6 +151,17 @@ def solve_circle(
     )
 
 
+class _CircleSpec(TypedDict, total=False):
+    """One run of the section: the keyword arguments of :func:`solve_circle` besides the circle."""
+
+    label: Required[str]
+    method: Required[str]
+    limits: bool
+    torso: str
+    lam: float
+    q0: np.ndarray
+
+
 def _nonzero(chain, q) -> dict:
     return {nm: round(float(v), 6) for nm, v in zip(chain.joint_names, q) if v != 0}
 
@@ -157,7 +169,7 @@ def _nonzero(chain, q) -> dict:
 def circle_ik(circle: Circle | None = None, tick: Tick = None) -> CircleIKExperiment:
     """Section 6.3.2 (Figure 6.13) and the future work: NR_JL as the seed ran it, and the default method."""
     circle = seed_circle(arm()) if circle is None else circle
-    specs = [
+    specs: list[_CircleSpec] = [
         dict(label="NR_JL, limits (Fig. 6.13 a)", method="nr_jl", limits=True, torso="frozen", lam=0.1),
         dict(label="NR_JL, no limits (Fig. 6.13 b)", method="nr_jl", limits=False, torso="frozen", lam=0.1),
         dict(

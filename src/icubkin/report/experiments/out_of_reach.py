@@ -77,7 +77,7 @@ def _sphere_bound(chain, p, q_base=None) -> float:
     origin, r = icubkin.compile(chain).reach_bound()
     if q_base is not None:
         origin = (q_base @ np.append(origin, 1.0))[:3]
-    return float(max(np.linalg.norm(p - origin) - r, 0.0))
+    return max(float(np.linalg.norm(p - origin)) - r, 0.0)
 
 
 def out_of_reach(beyond: float = 1.0, max_steps: int = 1000, tick: Tick = None) -> OutOfReachExperiment:

@@ -41,7 +41,7 @@ def section(res: Results) -> list[Block]:
         if _sim_ran(res)
         else "MuJoCo would stand in for it in one section, but it did not run here"
     )
-    blocks = [
+    blocks: list[Block] = [
         Heading(2, "How this was run", "setup"),
         Para(
             "This page reruns the experiments of chapter 6 of the 2009 EPFL report \u201cA kinematic model for the "

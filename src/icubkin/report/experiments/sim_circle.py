@@ -98,8 +98,8 @@ class SimModelRun:
     vs_dh: np.ndarray = field(repr=False)
     trace: np.ndarray = field(repr=False)
     centre: np.ndarray = field(repr=False)
-    radius: float = 0.0
-    normal: np.ndarray = field(repr=False, default=None)
+    radius: float
+    normal: np.ndarray = field(repr=False)
     tracking_max: float = 0.0
     seconds: float = 0.0
 
@@ -109,7 +109,8 @@ class SimCircleExperiment:
     """The circle on the simulated robots.
 
     Attributes:
-        available: False when MuJoCo could not be imported (``reason`` says why; nothing else is set).
+        available: False when MuJoCo could not be imported (``reason`` says why; only ``circle`` and
+            ``trajectory`` are set).
         circle: the report's circle. trajectory: the label of the IK run whose joint values are sent.
         q: (P, n) those joint values (:func:`~icubkin.report.common.arm` order). within_limits: all of them.
         trajectory_error: the largest |DH kinematic hand - circle point| [m] (how well the IK solved it).
@@ -122,8 +123,8 @@ class SimCircleExperiment:
     """
 
     available: bool
+    circle: Circle = field(repr=False)
     reason: str = ""
-    circle: Circle | None = field(repr=False, default=None)
     trajectory: str = ""
     q: np.ndarray | None = field(repr=False, default=None)
     within_limits: bool = True

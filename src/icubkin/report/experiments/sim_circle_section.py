@@ -39,7 +39,7 @@ def _sim_install_sentence() -> str:
 
 
 def section(res: Results) -> list[Block]:
-    head = [
+    head: list[Block] = [
         Heading(2, "The circle in simulation (MuJoCo in place of Webots)", "sim-circle"),
         Para(
             "\u201cIt might be that there is a bug with the way the model under Webots is controlled\u201d: the "
@@ -110,13 +110,13 @@ def section(res: Results) -> list[Block]:
                     "compensated" if r.gravity_compensation else "not compensated",
                     f"{mm(r.settle_error.mean())} / {mm(r.settle_error.max())}",
                     f"{mm(r.vs_dh.mean())} / {mm(r.vs_dh.max())}",
-                    f"{mm(np.linalg.norm(r.centre - c.center))} {_vec_mm(r.centre - c.center)}",
+                    f"{mm(float(np.linalg.norm(r.centre - c.center)))} {_vec_mm(r.centre - c.center)}",
                     mm(r.radius),
                     f"{x.tilt(r.model):.1f}\u00b0",
                     "\u2014"
                     if r.model == "dh"
                     else (
-                        f"{mm(np.linalg.norm(x.centre_from_dh(r.model)))}; "
+                        f"{mm(float(np.linalg.norm(x.centre_from_dh(r.model))))}; "
                         f"{mm(x.from_dh(r.model).mean())} / {mm(x.from_dh(r.model).max())}"
                     ),
                 ]
@@ -159,19 +159,21 @@ def section(res: Results) -> list[Block]:
     settle = max(float(r.settle_error.max()) for r in comp)
     p_off = x.centre_from_dh("printed")
     p_from = x.from_dh("printed")
-    if settle < 1e-3 and max(float(np.linalg.norm(p_off)), float(p_from.max())) > 0.01:
+    p_dist = float(np.linalg.norm(p_off))  # [m] the printed model's circle centre from the DH model's
+    if settle < 1e-3 and max(p_dist, float(p_from.max())) > 0.01:
         text = (
             "Finding: the Webots model, not its control, puts the circle at the wrong place. With gravity "
             f"compensated, the servos leave every simulated hand within {mm(settle)} of its own robot's "
             "kinematics after the hold. So the DH model's hand lands where "
             f"KDL said (within {mm(dh.vs_dh.max())}) and draws the input circle (centre "
-            f"{mm(np.linalg.norm(dh.centre - c.center))} off, radius {mm(dh.radius)}). The Webots model as printed "
-            f"draws its circle {mm(np.linalg.norm(p_off))} from the DH model's ({_offset_words(p_off)}), radius "
+            f"{mm(float(np.linalg.norm(dh.centre - c.center)))} off, radius {mm(dh.radius)}). The Webots model as "
+            f"printed draws its circle {mm(p_dist)} from the DH model's ({_offset_words(p_off)}), radius "
             f"{mm(p.radius)}, its plane tilted {x.tilt('printed'):.1f}\u00b0, every point {mm(p_from.min())} to "
             f"{mm(p_from.max())} off."
         )
         if x.has("corrected"):
-            text += f" Fixing Appendix B's typos leaves it {mm(np.linalg.norm(x.centre_from_dh('corrected')))} away"
+            fixed = float(np.linalg.norm(x.centre_from_dh("corrected")))
+            text += f" Fixing Appendix B's typos leaves it {mm(fixed)} away"
         if x.has("corrected_axes"):
             ca = x.from_dh("corrected_axes")
             text += ("; " if x.has("corrected") else " ") + (
@@ -218,7 +220,7 @@ def section(res: Results) -> list[Block]:
         text = (
             f"Finding: the servos leave the simulated hands within {mm(settle)} of their own robots' kinematics "
             f"after the hold (gravity compensated); the Webots model as printed draws its circle "
-            f"{mm(np.linalg.norm(p_off))} from the DH model's, points up to {mm(p_from.max())} off. These numbers "
+            f"{mm(p_dist)} from the DH model's, points up to {mm(p_from.max())} off. These numbers "
             "do not separate the model from its control (a settle error of 1 mm or more, or a printed model "
             "within 10 mm of the DH one): see the table."
         )
