@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import sys
+from typing import NotRequired, TypedDict
 
 import numpy as np
 
@@ -157,6 +158,26 @@ def _info_icub(args) -> int:
     return 0
 
 
+class _JointRow(TypedDict):
+    """One moving joint of ``info FILE.urdf`` (limits in ``unit``: m or deg, None when unlimited)."""
+
+    joint: str
+    type: str
+    lower: float | None
+    upper: float | None
+    unit: str
+    parent: str
+    child: str
+    mimic: NotRequired[list[str | float]]  # [joint, multiplier, offset] of URDF's <mimic>
+
+
+class _ChainRow(TypedDict):
+    """End links that share the same moving joints (root to leaf)."""
+
+    tips: list[str]
+    joints: list[str]
+
+
 def _limits(j) -> tuple[float | None, float | None, str]:
     from ..model.joint import JointType
 
@@ -167,7 +188,7 @@ def _limits(j) -> tuple[float | None, float | None, str]:
     return lo, up, unit
 
 
-def _chains(tree) -> list[dict]:
+def _chains(tree) -> list[_ChainRow]:
     """Root-to-leaf paths, leaves with the same moving joints grouped."""
     groups: dict[tuple[str, ...], list[str]] = {}
     for name in tree.segment_names:
@@ -191,24 +212,24 @@ def _info_file(args) -> int:
     m = read_urdf(args.file, mimic=False)
     tree = m.tree
     virtual = set(FLOATING_BASE_JOINTS) if tree.floating_base else set()
-    joints = []
+    joints: list[_JointRow] = []
     for s in tree.segments:
         j = s.joint
         if not j.is_moving or j.name in virtual:
             continue
         lo, up, unit = _limits(j)
-        joints.append(
-            {
-                "joint": j.name,
-                "type": j.type.name.lower(),
-                "lower": lo,
-                "upper": up,
-                "unit": unit,
-                "parent": tree.parent_of(s.name),
-                "child": s.name,
-                **({"mimic": list(m.mimic[j.name])} if j.name in m.mimic else {}),
-            }
-        )
+        row: _JointRow = {
+            "joint": j.name,
+            "type": j.type.name.lower(),
+            "lower": lo,
+            "upper": up,
+            "unit": unit,
+            "parent": tree.parent_of(s.name),
+            "child": s.name,
+        }
+        if j.name in m.mimic:
+            row["mimic"] = list(m.mimic[j.name])
+        joints.append(row)
     chains = _chains(tree)
     links = len(tree.segment_names) + (0 if tree.floating_base else 1)
     if args.json:

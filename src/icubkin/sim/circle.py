@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +27,9 @@ from ..control.trajectories import circle
 from ..errors import ModelError, ShapeError
 from ..model.tree import Tree
 from ..robots.icub.poses import REACH_ARM, TorsoMode, backward, reaching_q, torso_weights
+
+if TYPE_CHECKING:  # for the annotations only: this module loads without .simulation (its functions import it)
+    from .simulation import SimLog, Simulation
 
 __all__ = [
     "REFERENCE_ARM",
@@ -124,8 +128,8 @@ class CircleRun:
     gravity_compensation: bool
     move_time: float
     hold_time: float
-    log: object = field(repr=False, default=None)
-    sim: object = field(repr=False, default=None)
+    log: SimLog = field(repr=False)
+    sim: Simulation = field(repr=False)
 
     @property
     def max_settle_error(self) -> float:

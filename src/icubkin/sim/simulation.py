@@ -103,6 +103,8 @@ class SimLog:
             frame=self.frame,
             gravity=self.gravity,
             gravity_compensation=self.gravity_compensation,
+            # stated (it is the default) so that the tips' ``**`` cannot be taken for it: their keys start "tip_"
+            allow_pickle=True,
             **{f"tip_{k}": v for k, v in self.tips.items()},
         )
         return path
@@ -299,12 +301,12 @@ class Simulation:
             raise ModelError("waypoint times must not decrease")
         for t in tips:
             self.body_pose(t)
-        cols = [self.servo_joints.index(n) if n in self.servo_joints else None for n in names]
-        if None in cols:
-            bad = names[cols.index(None)]
-            from ..errors import UnknownNameError
+        for n in names:
+            if n not in self.servo_joints:
+                from ..errors import UnknownNameError
 
-            raise UnknownNameError(bad, self.servo_joints, "servoed joint")
+                raise UnknownNameError(n, self.servo_joints, "servoed joint")
+        cols = [self.servo_joints.index(n) for n in names]
         if start_at_first:
             q0 = self.q
             for c, v in zip(cols, Q[0]):
@@ -312,12 +314,12 @@ class Simulation:
             self.set_q(q0)
         t0 = self.time
         nsteps = round((times[-1] - times[0]) / self.timestep)
-        rows = {"t": [], "q": [], "q_cmd": [], "qpos": []}
-        poses = {t: [] for t in tips}
+        rows: dict[str, list[float | np.ndarray]] = {"t": [], "q": [], "q_cmd": [], "qpos": []}
+        poses: dict[str, list[np.ndarray]] = {t: [] for t in tips}
         act = self._act[cols]
         qadr = self._qadr[cols]
 
-        def record():
+        def record() -> None:
             rows["t"].append(self.time - t0)
             rows["q"].append(self.data.qpos[qadr].copy())
             rows["q_cmd"].append(self.data.ctrl[act].copy())

@@ -26,6 +26,7 @@ import re
 import sys
 from functools import cache
 from pathlib import Path
+from typing import TypedDict
 
 import numpy as np
 
@@ -156,18 +157,8 @@ def joint_sweeps(variant: str = "printed", steps: int = 41) -> list[tuple[str, f
     tv = wb.webots_tree(variant, FRAME)
     zero = dh.clip(dh.neutral())
     rows = []
-    names = ["torso_pitch", "torso_roll", "torso_yaw"] + [
-        j
-        for j in (
-            "shoulder_pitch",
-            "shoulder_roll",
-            "shoulder_yaw",
-            "elbow",
-            "wrist_prosup",
-            "wrist_pitch",
-            "wrist_yaw",
-        )
-    ]
+    arm = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup", "wrist_pitch", "wrist_yaw")
+    names = ["torso_pitch", "torso_roll", "torso_yaw", *arm]
     for j in names:
         worst = []
         for side in ("r", "l"):
@@ -209,14 +200,36 @@ def _fit(pts: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
     return c, float(np.mean(np.linalg.norm(pts - c, axis=1))), normal
 
 
-def circle_errors(tip: str = "r_hand") -> dict:
+class VariantCircle(TypedDict):
+    """One variant's circle against the DH model's, millimetres and degrees (Webots frame)."""
+
+    offset: np.ndarray  # (3,) centre - the DH model's centre [mm]
+    radius: float  # [mm]
+    mean: float  # point error mean [mm]
+    max: float  # point error max [mm]
+    tilt: float  # angle between the two planes [deg]
+
+
+class CircleErrors(TypedDict):
+    """:func:`circle_errors`: the DH model's circle, and each variant's against it (mm, Webots frame)."""
+
+    points: int
+    ik_ok: bool  # the IK converged at every point
+    ik_err: float  # largest IK position error [mm]
+    centre: np.ndarray  # (3,) the DH model's circle centre [mm]
+    radius: float  # the DH model's circle radius [mm]
+    target_radius: float  # the input circle's radius [mm]
+    variants: dict[str, VariantCircle]
+
+
+def circle_errors(tip: str = "r_hand") -> CircleErrors:
     """The same joint trajectory (IK of the DH model, torso frozen) drawn by each variant, in millimetres."""
     poses, Q, chain, results = _circle(tip)
     dh = icub(frame=FRAME)
     full = dh.embed(Q, chain.joint_names)  # the other joints at clip(neutral())
     ref = dh.fk(full, tip)[:, :3, 3]
     c0, r0, n0 = _fit(ref)
-    out = {
+    out: CircleErrors = {
         "points": len(Q),
         "ik_ok": all(bool(r.success) for r in results),
         "ik_err": max(float(r.pos_error) for r in results) * 1e3,

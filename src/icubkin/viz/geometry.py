@@ -81,7 +81,7 @@ class SkeletonGeometry:
     joints: tuple = ()
     tips: dict = field(default_factory=dict)
     frames: dict = field(default_factory=dict)
-    head: tuple | None = None
+    head: tuple[np.ndarray, float] | None = None
 
     def points(self) -> np.ndarray:
         """Every drawn point, (n, 3) [m] (for bounds)."""
@@ -188,7 +188,7 @@ def skeleton_geometry(robot, q) -> SkeletonGeometry:
     return SkeletonGeometry(robot.base_name, root, tuple(links), tuple(joints), tips, frames, head)
 
 
-def _head_sphere(robot, names, tips, index, pose_of):
+def _head_sphere(robot, names, tips, index, pose_of) -> tuple[np.ndarray, float] | None:
     if "head" not in tips or not hasattr(robot, "parent_of"):
         return None
     top = tips["head"]

@@ -437,7 +437,7 @@ class Viewer:
         pts, _ = self._link_segments(g)
         self._links.points = pts
         self._joints.batched_positions = np.asarray(g.joint_positions(), dtype=np.float32)
-        if self._head is not None:
+        if self._head is not None and g.head is not None:  # the same tree has a head at every q: _head was made from it
             self._head.position = tuple(g.head[0])
         for tip, h in self._frames.items():
             T = g.frames[tip]
