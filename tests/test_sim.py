@@ -15,7 +15,6 @@ import pytest
 import icubkin
 from icubkin import sim
 from icubkin.robots.icub import webots as wb
-from icubkin.sim import _backend
 
 # --- the GL backend choice (no MuJoCo needed) ------------------------------------------------------------
 #: The variables the backend choice reads or writes.
@@ -27,7 +26,7 @@ def gl_vars_cleared():
     """Unset GL_VARS inside, and afterwards put each back exactly as it was: set to its value, or unset.
 
     Not monkeypatch.delenv(raising=False): for a variable that is unset it records nothing, so a value the
-    code under test writes into os.environ (``_choose`` writes the backend it picked) would outlive the test
+    code under test writes into os.environ (``choose_gl_backend`` writes the backend it picked) would outlive the test
     and decide the backend of every later test in the process.
     """
     saved = {k: os.environ.get(k) for k in GL_VARS}
@@ -58,25 +57,35 @@ def test_gl_vars_are_restored_exactly(monkeypatch):
     assert os.environ["MUJOCO_GL"] == "egl" and "PYOPENGL_PLATFORM" not in os.environ
 
 
-def test_backend_choice_tries_egl_then_osmesa(monkeypatch, no_gl_vars):
-    monkeypatch.setattr(_backend, "_state", {"backend": None, "tried": {}})
+def test_backend_choice_tries_egl_then_osmesa(no_gl_vars):
     tried = []
-    monkeypatch.setattr(_backend, "_probe", lambda b: tried.append(b) or (None if b == "osmesa" else "no EGL"))
-    assert _backend._choose() == "osmesa" and tried == ["egl", "osmesa"]
-    assert os.environ["MUJOCO_GL"] == "osmesa" and os.environ["PYOPENGL_PLATFORM"] == "osmesa"
-    del os.environ["MUJOCO_GL"]
-    monkeypatch.setattr(_backend, "_probe", lambda b: f"{b} missing")
-    assert _backend._choose() == "disable"
-    assert os.environ["MUJOCO_GL"] == "disable"
-    _backend._state["backend"] = "disable"
-    msg = str(_backend.rendering_error())
-    assert "egl: egl missing" in msg and "libosmesa6" in msg and "libegl1" in msg
+
+    def probe(b):
+        tried.append(b)
+        return None if b == "osmesa" else "no EGL"
+
+    with sim.fresh_gl_choice():
+        assert sim.choose_gl_backend(probe) == "osmesa" and tried == ["egl", "osmesa"]
+        assert os.environ["MUJOCO_GL"] == "osmesa" and os.environ["PYOPENGL_PLATFORM"] == "osmesa"
+        del os.environ["MUJOCO_GL"]
+        assert sim.choose_gl_backend(lambda b: f"{b} missing") == "disable"
+        assert os.environ["MUJOCO_GL"] == "disable"
+        msg = str(sim.rendering_error())
+        assert "MUJOCO_GL=disable" in msg and "egl: egl missing" in msg and "libosmesa6" in msg and "libegl1" in msg
 
 
-def test_an_explicit_mujoco_gl_is_respected(monkeypatch, no_gl_vars):
+def test_the_choice_made_in_a_test_is_forgotten(no_gl_vars):
+    before = str(sim.rendering_error())
+    with sim.fresh_gl_choice():
+        sim.choose_gl_backend(lambda b: f"{b} missing")
+        assert "egl: egl missing" in str(sim.rendering_error())
+    assert str(sim.rendering_error()) == before
+
+
+def test_an_explicit_mujoco_gl_is_respected(no_gl_vars):
     os.environ["MUJOCO_GL"] = "OSMesa"
-    monkeypatch.setattr(_backend, "_probe", lambda b: pytest.fail("no probing when MUJOCO_GL is set"))
-    assert _backend._choose() == "osmesa"
+    with sim.fresh_gl_choice():
+        assert sim.choose_gl_backend(lambda b: pytest.fail("no probing when MUJOCO_GL is set")) == "osmesa"
 
 
 # --- the Webots model (kinematics only) ------------------------------------------------------------------
@@ -243,7 +252,7 @@ def rendering():
     backend = sim.gl_backend()
     if backend == "disable":
         if ci:
-            pytest.fail(f"CI is set but no OpenGL backend renders: {_backend.rendering_error()}")
+            pytest.fail(f"CI is set but no OpenGL backend renders: {sim.rendering_error()}")
         pytest.skip("no OpenGL backend renders offscreen here (set CI to make this a failure)")
     return backend
 

@@ -2,7 +2,8 @@
 
 Importing this package imports neither MuJoCo nor matplotlib; the names below
 load their module on first use. MuJoCo is imported after an offscreen OpenGL
-backend is chosen (``egl``, then ``osmesa``; see :func:`gl_backend`).
+backend is chosen (``egl``, then ``osmesa``; see :func:`gl_backend`). Tests drive that choice through
+:func:`choose_gl_backend` (with a stand-in probe), :func:`fresh_gl_choice` and :func:`rendering_error`.
 """
 
 from importlib import import_module
@@ -13,6 +14,10 @@ _EXPORTS = {
     "qpos_from_q": "simulation",
     "q_from_qpos": "simulation",
     "gl_backend": "_backend",
+    "choose_gl_backend": "_backend",
+    "probe_gl_backend": "_backend",
+    "fresh_gl_choice": "_backend",
+    "rendering_error": "_backend",
     "import_mujoco": "_backend",
     "RenderingUnavailable": "_backend",
     "SimUnavailable": "_backend",
