@@ -181,7 +181,7 @@ def test_no_repository_paths_in_the_package():
 
 
 #: modules that ruff format (2026-12-15) pushed past the limit; each is to be split, and may not grow meanwhile
-KNOWN_LONG = {"ik/kdl.py": 560, "report/experiments/reach.py": 566, "viz/drawing.py": 596}
+KNOWN_LONG = {"ik/kdl.py": 560, "report/experiments/reach.py": 566}
 
 
 def test_files_stay_readable():

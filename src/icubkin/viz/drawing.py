@@ -1,4 +1,5 @@
-"""Draw a kinematic tree as a skeleton with matplotlib (the seed's Figure 5.4, "iCub drawn under Matlab").
+"""Draw a kinematic tree as a skeleton on one matplotlib Axes, one view (the seed's Figure 5.4, "iCub drawn
+under Matlab"); :mod:`icubkin.viz.figure` puts several views in one figure and saves it.
 
 What is drawn comes from :func:`icubkin.viz.geometry.skeleton_geometry` (links, joints,
 tips, the head), projected by the named views of :mod:`icubkin.viz.projection`: joints are
@@ -17,18 +18,17 @@ and its global backend are not touched.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from pathlib import Path
+from collections.abc import Sequence
 
 import numpy as np
 
 from ..errors import ShapeError
 from .geometry import DEFAULT_HIGHLIGHT, SkeletonGeometry, end_effectors, skeleton_geometry
-from .projection import AXIS_NAMES, VIEW_SPECS, VIEWS, check_view, project, screen_coordinates, view_size
+from .projection import AXIS_NAMES, VIEW_SPECS, check_view, project, screen_coordinates
 
-__all__ = ["draw_skeleton", "draw_views", "save_figure"]
+__all__ = ["draw_skeleton"]
 
-_COLORS = {
+_COLORS: dict[str, str] = {
     "link": "#1d3f73",
     "link2": "#9bb5d9",
     "joint_face": "white",
@@ -36,8 +36,9 @@ _COLORS = {
     "effector": "#c0161b",
     "root": "black",
     "target": "#b5179e",
-    "frame": ("#d62728", "#2ca02c", "#1f77b4"),
 }
+#: a frame's x, y, z axes: red, green, blue
+_FRAME_COLORS = ("#d62728", "#2ca02c", "#1f77b4")
 
 
 def _matplotlib():
@@ -267,7 +268,7 @@ def draw_skeleton(
             pen.plot(
                 _segments_with_breaks(F[:, :3, 3], F[:, :3, 3] + axis_length * F[:, :3, i]),
                 "-",
-                color=_COLORS["frame"][i],
+                color=_FRAME_COLORS[i],
                 lw=1.0,
                 zorder=3,
                 gid=f"frames:{axname}",
@@ -323,7 +324,7 @@ def draw_skeleton(
                 pen.plot(
                     _segments_with_breaks(poses[:, :3, 3], poses[:, :3, 3] + L * poses[:, :3, i]),
                     "-",
-                    color=_COLORS["frame"][i],
+                    color=_FRAME_COLORS[i],
                     lw=1.5,
                     zorder=8,
                     gid=f"targets:{AXIS_NAMES[i]}",
@@ -457,140 +458,3 @@ def _equal_3d(ax, bounds=None) -> None:
     ax.set_ylim3d(c[1] - span[1] / 2, c[1] + span[1] / 2)
     ax.set_zlim3d(c[2] - span[2] / 2, c[2] + span[2] / 2)
     ax.set_box_aspect(tuple(span), zoom=0.85)
-
-
-def _set_box(ax, view: str, lo: np.ndarray, hi: np.ndarray) -> None:
-    """Limits of the box [lo, hi] (3,) [m] of the base frame, equal aspect (3-D: its enclosing cube)."""
-    if view == "3d":
-        _equal_3d(ax, np.stack([lo, hi]))
-        return
-    s = VIEW_SPECS[view]
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlim(*((hi[s.h], lo[s.h]) if s.h_sign < 0 else (lo[s.h], hi[s.h])))
-    ax.set_ylim(*((hi[s.v], lo[s.v]) if s.v_sign < 0 else (lo[s.v], hi[s.v])))
-
-
-def draw_views(
-    robot,
-    q,
-    *,
-    views: Iterable[str] = ("front", "side", "top"),
-    q_second=None,
-    labels: Sequence[str] = ("pose", "second pose"),
-    targets=None,
-    title: str | None = None,
-    figsize=None,
-    frame_name: str = "iCub root frame",
-    **options,
-):
-    """One figure, one subplot per view (in a row), of ``robot`` at ``q`` and, lighter, at ``q_second``.
-
-    Args:
-        robot, q: as for :func:`draw_skeleton`; q (nq,) [rad, m] or ``{name: value}``.
-        views: names from :data:`VIEWS`.
-        q_second: an optional second configuration, drawn underneath in a lighter colour.
-        labels: legend entries of the two poses.
-        targets: points or poses [m] drawn in every view (see :func:`draw_skeleton`).
-        title: the figure's title. figsize: inches; by default the views' sizes at one scale.
-        frame_name: the frame named in the axis labels.
-        options: passed to :func:`draw_skeleton` (``show_axes``, ``show_frames``,
-            ``axis_length``, ``highlight``, ``head_outline``, ...).
-
-    All views show one box of the base frame (every drawn point of both poses
-    and the targets, padded; no side under half the longest), and the subplots' widths follow the box's sides,
-    so the 2-D views share one scale [m] and their common coordinates line up
-    (front and side: z; front and top: y). Returns the
-    :class:`matplotlib.figure.Figure` (Agg canvas), with a legend below the views.
-    """
-    views = tuple(check_view(v) for v in ([views] if isinstance(views, str) else views))
-    if not views:
-        raise ValueError(f"draw_views needs at least one view from {VIEWS}")
-    _matplotlib()
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    pts = [skeleton_geometry(robot, q).points()]
-    if q_second is not None:
-        pts.append(skeleton_geometry(robot, q_second).points())
-    tg = _as_targets(targets)
-    if tg:
-        pts.append(np.array([t[:3, 3] if t.shape == (4, 4) else t for t in tg]))
-    allp = np.concatenate(pts)
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    pad = 0.12 * float(max(np.max(hi - lo), 1e-3))
-    lo, hi = lo - pad, hi + pad
-    # no side of the box under half the longest, so narrow views keep room for their labels
-    grow = np.maximum(0.5 * float(np.max(hi - lo)) - (hi - lo), 0.0) / 2
-    lo, hi = lo - grow, hi + grow
-    sizes = [view_size(v, lo, hi) for v in views]
-    tallest = max(h for _, h in sizes)
-    widths = [w for w, _ in sizes]
-    if figsize is None:
-        panel_h = 4.6  # inches for the tallest view
-        figsize = (sum(panel_h * w / tallest + 1.0 for w in widths), panel_h + 1.4)
-    fig = Figure(figsize=figsize, layout="constrained")
-    FigureCanvasAgg(fig)
-    gs = fig.add_gridspec(1, len(views), width_ratios=widths)
-    options = dict(options)
-    merge = options.pop("label_merge", 0.045 * tallest)
-    second = {k: v for k, v in options.items() if k not in ("annotate", "show_frames")}
-    label1, label2 = (*labels, "pose", "second pose")[:2]
-    for k, view in enumerate(views):
-        ax = fig.add_subplot(gs[0, k], projection="3d" if view == "3d" else None)
-        if q_second is not None:
-            draw_skeleton(
-                robot,
-                q_second,
-                ax,
-                view=view,
-                color=_COLORS["link2"],
-                linewidth=2.0,
-                label=label2,
-                annotate=False,
-                show_frames=False,
-                frame_name=frame_name,
-                targets=None,
-                **second,
-            )
-        draw_skeleton(
-            robot,
-            q,
-            ax,
-            view=view,
-            label=label1,
-            targets=tg or None,
-            frame_name=frame_name,
-            label_merge=merge,
-            **options,
-        )
-        _set_box(ax, view, lo, hi)
-        ax.set_title(VIEW_SPECS[view].title if view != "3d" else "3-D\nfrom the front left, above", fontsize=9)
-    handles, names = fig.axes[0].get_legend_handles_labels()
-    rank = {label1: 0, label2: 1}
-    order = sorted(range(len(names)), key=lambda i: (rank.get(names[i], 2), i))
-    seen, hs, ls = set(), [], []
-    for i in order:
-        if names[i] not in seen:
-            seen.add(names[i])
-            hs.append(handles[i])
-            ls.append(names[i])
-    fig.legend(hs, ls, loc="outside lower center", ncol=min(len(ls), 5), fontsize=8, frameon=False)
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
-def save_figure(fig, path, dpi: int = 150) -> Path:
-    """Write ``fig`` (a Figure, or an Axes' figure) to ``path`` as a PNG at ``dpi``; returns the path.
-
-    The file is always PNG, on a white background; a path without a suffix gets
-    ``.png``; parent folders are created.
-    """
-    _matplotlib()
-    fig = getattr(fig, "figure", fig) if not hasattr(fig, "savefig") else fig
-    p = Path(path)
-    if not p.suffix:
-        p = p.with_suffix(".png")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, dpi=dpi, format="png", facecolor="white")
-    return p
