@@ -318,13 +318,13 @@ def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
 
 def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_results, tmp_path):
     _needs_mujoco()
-    from icubkin.sim import _backend
-
-    monkeypatch.setattr(_backend, "gl_backend", lambda: "disable")  # what Simulation.render reads
-    monkeypatch.setattr(sim, "gl_backend", lambda: "disable")  # what the report reads
     c = poses.seed_circle(C.arm(), n=4)
     q = CI.circle_ik(c).by_label(S.SIM_TRAJECTORY).q
-    x = S.sim_circle(c, q, models=("dh", "printed"), move_time=0.1, hold_time=0.3)
+    # MuJoCo already imported, no backend chosen yet, MUJOCO_GL=disable: what a machine without OpenGL records
+    with sim.fresh_gl_choice():
+        monkeypatch.setenv("MUJOCO_GL", "disable")
+        assert sim.gl_backend() == "disable"
+        x = S.sim_circle(c, q, models=("dh", "printed"), move_time=0.1, hold_time=0.3)
     assert x.available and not x.images and "OpenGL" in x.render_reason
     assert x.run("dh").settle_error.max() < 1e-3 and x.from_dh("printed").min() > 0.01
     res = quick_results.replace(simulation=x)
