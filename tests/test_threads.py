@@ -1,4 +1,4 @@
-"""Importing icubkin leaves numba's threading layer alone; icubkin picks its default at its first batch only."""
+"""Importing icubkin leaves numba's threading layer alone; icubkin picks its default (tbb) at its first batch only."""
 
 from __future__ import annotations
 
@@ -26,8 +26,23 @@ def _run(env_layer: str | None, code: str = _PROBE) -> list[str]:
     return out.stdout.split()
 
 
-def test_import_changes_nothing_and_the_first_batch_picks_workqueue():
-    assert _run(None) == ["default", "default", "workqueue"]
+def test_import_changes_nothing_and_the_first_batch_picks_tbb():
+    assert _run(None) == ["default", "default", "tbb"]
+
+
+def test_without_tbb_the_first_batch_picks_workqueue_behind_the_lock():
+    code = (
+        _PROBE.replace(
+            "import icubkin\n",
+            "import icubkin\nimport icubkin.kernels.threads as t\nt._load_tbb = lambda: False\n",
+        )
+        + "print(numba.threading_layer(), t.layer_is_thread_safe())\n"
+    )
+    assert _run(None, code) == ["default", "default", "workqueue", "workqueue", "False"]
+
+
+def test_a_caller_asking_for_tbb_gets_it_though_the_wheel_is_off_the_loader_path():
+    assert _run("tbb") == ["tbb", "tbb", "tbb"]
 
 
 def test_a_layer_chosen_in_the_environment_is_kept():

@@ -15,7 +15,7 @@ import numpy as np
 from .. import spatial
 from ..errors import ModelError, ShapeError
 from ..kernels import ik as kernel
-from ..kernels.threads import prepare_parallel
+from ..kernels.threads import launch
 from ..kinematics import Data, fk
 from ..kinematics.inputs import as_float, non_finite_error
 from ..model.compiled import Model
@@ -161,8 +161,8 @@ def solve_default(
         iters = np.empty(B, dtype=np.int64)
         if B:
             seeds = np.uint64(seed) * _SEED_MIX + np.arange(B, dtype=np.uint64)
-            prepare_parallel()
-            kernel.solve_batch(
+            launch(
+                kernel.solve_batch,
                 ints,
                 geo,
                 starts,

@@ -5,6 +5,6 @@ their input; the public API checks shapes and names before calling them. The
 one check a kernel makes is finiteness of ``q``, returned as a flag, because
 doing it in numpy would cost more than the kernel itself on one configuration.
 
-Threading: see :func:`icubkin.kernels.threads.prepare_parallel`; importing icubkin changes
-nothing in numba's configuration.
+Threading: batch kernels start through :func:`icubkin.kernels.threads.launch` (safe from any
+thread); importing icubkin changes nothing in numba's configuration.
 """

@@ -21,7 +21,7 @@ from ..kernels.fk import fk_path_batch as _fk_path_batch
 from ..kernels.jacobian import jacobian_only as _jac_only
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
-from ..kernels.threads import prepare_parallel
+from ..kernels.threads import launch
 from .direct import Direct
 from .inputs import as_batch, as_float, non_finite_error, shape_error
 
@@ -51,8 +51,7 @@ def fk_tip(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
         return out
     Q, batch = as_batch(a, names)
     out = np.empty((Q.shape[0], 4, 4))
-    prepare_parallel()
-    if not _fk_path_batch(model.kernel_ints, model.kernel_geo, Q, out):
+    if not launch(_fk_path_batch, model.kernel_ints, model.kernel_geo, Q, out):
         raise non_finite_error(Q, names)
     return out.reshape(batch + (4, 4))
 
@@ -73,8 +72,7 @@ def fk_all(model: Model, q) -> np.ndarray:
     if Q.shape[0] == 1:
         ok = _fk_all(model.kernel_ints, model.kernel_geo, Q[0], out[0])
     else:
-        prepare_parallel()
-        ok = _fk_all_batch(model.kernel_ints, model.kernel_geo, Q, out)
+        ok = launch(_fk_all_batch, model.kernel_ints, model.kernel_geo, Q, out)
     if not ok:
         raise non_finite_error(Q, names)
     return out.reshape(batch + (m, 4, 4))
@@ -116,8 +114,7 @@ def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | Non
     Q, batch = as_batch(a, names)
     T = np.empty((Q.shape[0], 4, 4) if with_pose else (Q.shape[0], 0, 4))  # (B, 0, 4): the kernel skips the pose
     J = np.empty((Q.shape[0], 6, n))
-    prepare_parallel()
-    if not _jac_path_batch(model.kernel_ints, model.kernel_geo, Q, T, J):
+    if not launch(_jac_path_batch, model.kernel_ints, model.kernel_geo, Q, T, J):
         raise non_finite_error(Q, names)
     J = J.reshape(batch + (6, n))
     return (J, T.reshape(batch + (4, 4))) if with_pose else J
