@@ -12,6 +12,7 @@ $(STAMP): pyproject.toml
 	@$(PYTHON) -m venv $(VENV) 2>/dev/null || { apt-get update -qq && apt-get install -y -qq python3-venv && $(PYTHON) -m venv $(VENV); }
 	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -e ".[test]"
+	$(VENV)/bin/icubkin warmup --quiet  # compile and cache every kernel: first calls then take < 2 s
 	@touch $(STAMP)
 
 # The KDL oracle tests need Debian's python3-pykdl (outside the venv); install it when we can.

@@ -1,0 +1,139 @@
+"""``icubkin warmup``: compile and cache every kernel a user's first calls need, with a progress bar.
+
+numba compiles a kernel the first time it meets a new signature and keeps the machine code in its
+on-disk cache (``__pycache__`` next to the sources, or ``NUMBA_CACHE_DIR``). On a fresh install the
+first ``icubkin ik`` would pay ~10 s of compilation; after a warm-up it loads the cached code.
+``make install`` runs this; a user who only did ``pip install icubkin`` runs ``icubkin warmup`` once.
+
+The workload is the public calls themselves, with the inputs users pass (one C-contiguous vector,
+a list, a batch, a read-only broadcast batch), on the 10-joint arm (torso + right arm), the 7-joint
+arm and the whole tree, and every ``icubkin`` kinematics example run in this process with its output
+discarded, so exactly the specialisations the commands use are compiled.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import shlex
+import sys
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from .common import add_command
+
+EXAMPLE = "warmup"
+
+
+def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
+    import icubkin
+    from icubkin.ik import ik, ik_velocity
+
+    robot = icubkin.icub()
+    arm10 = robot.chain("r_hand")
+    arm7 = robot.chain("r_hand", base="torso_yaw")
+    tree = robot  # icub() is the whole tree
+
+    def chain_calls(arm) -> None:
+        model = icubkin.compile(arm)
+        q = arm.clip(arm.neutral())
+        Q = arm.sample_q(64, seed=0)
+        for x in (q, q.tolist(), Q, np.broadcast_to(q, (4, arm.nq))):
+            arm.fk(x)
+            arm.jacobian(x)
+            icubkin.fk(model, x)
+            icubkin.jacobian(model, x, with_pose=True)
+            icubkin.fk_all(model, x)
+        icubkin.fk(model, q, data=icubkin.Data(model))
+
+    def chain_ik(arm) -> None:
+        model = icubkin.compile(arm)
+        q = arm.clip(arm.neutral())
+        T = arm.fk(arm.sample_q(8, seed=1))
+        Q0 = np.broadcast_to(q, (8, arm.nq))
+        ik(model, T[0], q)
+        ik(model, T, Q0)
+        ik(model, T[0], q, task_weights=[1, 1, 1, 0, 0, 0])
+        arm.ik(T[0], q)
+        arm.ik(T, Q0)
+        for method in ("nr", "nr_jl", "lma"):
+            ik(model, T[0], q, method=method)
+
+    def velocity(arm) -> None:
+        model = icubkin.compile(arm)
+        q = arm.clip(arm.neutral())
+        for method in ("wdls", "pinv", "dls"):
+            ik_velocity(model, q, np.ones(6) * 0.01, method=method, lam=0.05)
+            ik_velocity(model, np.broadcast_to(q, (3, arm.nq)), np.ones((3, 6)) * 0.01, method=method, lam=0.05)
+            arm.ik_velocity(q, np.ones(6) * 0.01, method=method, lam=0.05)
+
+    def tree_calls() -> None:
+        q = tree.clip(tree.neutral())
+        Q = tree.sample_q(16, seed=2)
+        for x in (q, Q):
+            tree.fk(x, "r_hand")
+            tree.fk_all(x)
+            tree.jacobian(x, "l_foot")
+        goals = {tip: tree.fk(Q[0], tip) for tip in ("r_hand", "l_hand")}
+        tree.ik(goals, q)
+        tree.ik(goals, q, method="nr_jl")
+
+    return [
+        ("FK, Jacobians: 10-joint arm", lambda: chain_calls(arm10)),
+        ("FK, Jacobians: 7-joint arm", lambda: chain_calls(arm7)),
+        ("IK: 10-joint arm", lambda: chain_ik(arm10)),
+        ("IK: 7-joint arm", lambda: chain_ik(arm7)),
+        ("velocity IK", lambda: velocity(arm10)),
+        ("the whole tree", tree_calls),
+    ]
+
+
+def _command_steps() -> list[tuple[str, Callable[[], object]]]:
+    from . import exchange, kinematics
+    from .main import main
+
+    examples = [e for group in kinematics.EXAMPLES.values() for e in group] + list(exchange.EXAMPLES["info"])
+
+    def run(example: str) -> None:
+        argv = [a for a in shlex.split(example) if a != "icubkin"]
+        if any(a.endswith((".urdf", ".xml")) for a in argv):  # examples that read a file written by another
+            return
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            main(argv)
+
+    return [(f"icubkin {e}", (lambda e=e: run(e))) for e in examples]
+
+
+def warm(progress: bool = True) -> dict[str, float]:
+    """Run the warm-up workload; returns the seconds each step took (its label -> s)."""
+    from tqdm import tqdm
+
+    steps = _kinematics_steps() + _command_steps()
+    times: dict[str, float] = {}
+    bar = tqdm(steps, desc="icubkin warmup", unit="step", disable=not progress, file=sys.stderr, leave=True)
+    for label, step in bar:
+        bar.set_postfix_str(label[:40])
+        t = time.perf_counter()
+        step()
+        times[label] = time.perf_counter() - t
+    return times
+
+
+def _warmup(args) -> int:
+    t = time.perf_counter()
+    times = warm(progress=not args.quiet)
+    slowest = max(times, key=times.__getitem__)
+    print(
+        f"icubkin warmup: {len(times)} steps in {time.perf_counter() - t:.1f} s "
+        f"(slowest: {slowest}, {times[slowest]:.1f} s); kernels are cached for the next runs"
+    )
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``warmup`` to the parser's subparsers."""
+    w = add_command(subparsers, "warmup", "compile and cache every kernel now (make install does this)", [EXAMPLE])
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.set_defaults(func=_warmup)
