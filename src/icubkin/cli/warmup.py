@@ -14,6 +14,7 @@ discarded, so exactly the specialisations the commands use are compiled.
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import shlex
 import sys
@@ -103,7 +104,7 @@ def _command_steps() -> list[tuple[str, Callable[[], object]]]:
         with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             main(argv)
 
-    return [(f"icubkin {e}", (lambda e=e: run(e))) for e in examples]
+    return [(f"icubkin {e}", functools.partial(run, e)) for e in examples]
 
 
 def warm(progress: bool = True) -> dict[str, float]:
