@@ -26,7 +26,9 @@ LAYERS = {
     "ik": 6,
     "control": 7,
     "io": 7,
+    "dask": 7,  # distributed batch calls: over kinematics and ik
     "robots": 8,
+    "maps": 8,  # reachability maps: over dask; the CLI passes the robot's choices in
     "sim": 9,
     "viz": 9,
     "report": 10,

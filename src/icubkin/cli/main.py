@@ -2,8 +2,8 @@
 
 Groups: :mod:`.kinematics` (fk, jacobian, ik, reach), :mod:`.exchange` (info, export and its
 aliases export-urdf, export-mjcf), :mod:`.report` (demo, reproduce, bench), :mod:`.sim` (sim circle),
-:mod:`.view` (view). Exit codes: 0 done, 1 a target not reached (ik, reach), 2 bad input (one line
-on standard error).
+:mod:`.view` (view), :mod:`.reachability` (reachability). Exit codes: 0 done, 1 a target not reached
+(ik, reach), 2 bad input (one line on standard error).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..errors import IcubkinError
-from . import exchange, kinematics, report, sim, view
+from . import exchange, kinematics, reachability, report, sim, view
 from .common import RAW, Parser, error_line
 
 EXAMPLES = """examples:
@@ -31,10 +31,11 @@ EXAMPLES = """examples:
   icubkin info icub.urdf
   icubkin export mjcf --frame root -o icub.xml
   icubkin sim circle --out sim_circle
+  icubkin reachability --tip r_hand --resolution 0.05 --orientations 20 --out rmap
 """
 
 #: The groups in the order of ``icubkin --help``.
-GROUPS = (report, kinematics, view, exchange, sim)
+GROUPS = (report, kinematics, view, exchange, sim, reachability)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -26,10 +26,33 @@ def _view(args) -> int:
     from ..viz.viewer import Viewer
 
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
+    if args.map is not None:
+        print(f"icubkin viewer: {show_map(viewer, args.map)}", flush=True)
     url = viewer.url if loopback or args.host not in ("0.0.0.0", "::") else f"http://<this machine>:{viewer.port}"
     print(f"icubkin viewer: {url} (Ctrl+C to stop)", flush=True)
     viewer.serve_forever()
     return 0
+
+
+def show_map(viewer, directory) -> str:
+    """Draw the reachability map in ``directory`` (``icubkin reachability --out``) in ``viewer``; returns a summary.
+
+    Each voxel whose position is reachable is a point coloured by its index (0 % dark red .. 100 %
+    dark green). The map's coordinates are in its chain's base frame; a map whose base is not the
+    viewer's root frame is refused (the base moves with the torso, so there is no one placement).
+    """
+    from ..errors import IcubkinError
+    from ..maps import index_colors, map_points, read_map
+
+    ds = read_map(directory)
+    base = ds.attrs.get("base")
+    root = viewer.robot.base_name if hasattr(viewer.robot, "base_name") else "root"
+    if base != root:
+        raise IcubkinError(f"the map is in frame {base!r}, the viewer shows {root!r} (make the map without --base)")
+    points, index = map_points(ds)
+    res = float(ds.attrs.get("resolution_m", 0.05))
+    viewer.show_points("reachability", points, index_colors(index), point_size=0.6 * res)
+    return f"map {directory}: {len(points)} reachable voxels, index up to {index.max() if len(index) else 0:.0f} %"
 
 
 def register(subparsers) -> None:
@@ -38,7 +61,7 @@ def register(subparsers) -> None:
         subparsers,
         "view",
         "a local web viewer: sliders, draggable IK targets (pip install icubkin[viewer])",
-        ["view", "view --version v2.5 --port 8081"],
+        ["view", "view --version v2.5 --port 8081", "view --map rmap"],
     )
     v.add_argument("--version", default="2008", choices=VERSIONS, help="model (default 2008)")
     v.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
@@ -47,4 +70,5 @@ def register(subparsers) -> None:
         default="127.0.0.1",
         help="address to bind (default 127.0.0.1, this machine only; others print a warning)",
     )
+    v.add_argument("--map", default=None, metavar="DIR", help="overlay a map (icubkin reachability --out DIR)")
     v.set_defaults(func=_view)

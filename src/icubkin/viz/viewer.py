@@ -239,6 +239,21 @@ class Viewer:
         self._status.content = f"**circle**: {ok}/{n} points reached, worst position error {worst:.2e} m"
         return results[:-1]
 
+    def show_points(self, name: str, points, colors, *, point_size: float = 0.02):
+        """Draw points (n, 3) [m, the scene's frame] with RGB colours (n, 3) uint8 under ``/overlays/name``.
+
+        ``icubkin view --map DIR`` draws a reachability map's voxels this way, coloured by their index.
+        Returns viser's point cloud handle (its ``points`` and ``colors`` are what the browser shows).
+        """
+        pts = np.asarray(points, dtype=np.float32).reshape(-1, 3)
+        cols = np.asarray(colors, dtype=np.uint8).reshape(-1, 3)
+        if len(cols) != len(pts) or not np.all(np.isfinite(pts)):
+            raise IcubkinError(f"show_points takes finite points (n, 3), colours (n, 3); got {pts.shape}, {cols.shape}")
+        with self._lock:
+            return self.server.scene.add_point_cloud(
+                f"/overlays/{name}", points=pts, colors=cols, point_size=float(point_size), point_shape="rounded"
+            )
+
     def set_robot_visible(self, visible: bool) -> None:
         """Show or hide the robot drawing (targets and grid stay)."""
         for h in self._robot_nodes:
