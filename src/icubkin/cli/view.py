@@ -27,15 +27,20 @@ def _view(args) -> int:
 
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
     if args.map is not None:
-        print(f"icubkin viewer: {show_map(viewer, args.map)}", flush=True)
+        try:
+            points = show_map(viewer, args.map).points
+        except BaseException:
+            viewer.close()  # no server left running behind the error
+            raise
+        print(f"icubkin viewer: map {args.map}: {len(points)} position-reachable voxels, coloured by index", flush=True)
     url = viewer.url if loopback or args.host not in ("0.0.0.0", "::") else f"http://<this machine>:{viewer.port}"
     print(f"icubkin viewer: {url} (Ctrl+C to stop)", flush=True)
     viewer.serve_forever()
     return 0
 
 
-def show_map(viewer, directory) -> str:
-    """Draw the reachability map in ``directory`` (``icubkin reachability --out``) in ``viewer``; returns a summary.
+def show_map(viewer, directory):
+    """Draw the reachability map in ``directory`` (``icubkin reachability --out``) in ``viewer``; returns its handle.
 
     Each voxel whose position is reachable is a point coloured by its index (0 % dark red .. 100 %
     dark green). The map's coordinates are in its chain's base frame; a map whose base is not the
@@ -51,8 +56,7 @@ def show_map(viewer, directory) -> str:
         raise IcubkinError(f"the map is in frame {base!r}, the viewer shows {root!r} (make the map without --base)")
     points, index = map_points(ds)
     res = float(ds.attrs.get("resolution_m", 0.05))
-    viewer.show_points("reachability", points, index_colors(index), point_size=0.6 * res)
-    return f"map {directory}: {len(points)} reachable voxels, index up to {index.max() if len(index) else 0:.0f} %"
+    return viewer.show_points("reachability", points, index_colors(index), point_size=0.6 * res)
 
 
 def register(subparsers) -> None:

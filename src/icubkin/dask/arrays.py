@@ -141,7 +141,7 @@ def _ik_block(packed: np.ndarray, model: Model, kwargs: dict, seed: int | None, 
     batch = packed.shape[:-1]
     T = packed[..., :16].reshape(batch + (4, 4))
     q0 = packed[..., 16:]
-    with _LAUNCH:
+    with _LAUNCH, np.errstate(over="ignore"):  # the kernel's seed mixing wraps around 2**64 by design
         seeded: dict[str, Any] = {} if seed is None else {"seed": block_seed(seed, k)}  # KDL's methods: no seed
         res = solve_ik(model, T, q0, **seeded, **kwargs)
     out = np.empty(batch + (n + 5,))
@@ -188,7 +188,8 @@ def ik(model, targets, q0=None, *, seed: int | None = None, **options: Any) -> D
     probe: dict[str, Any] = {} if seed is None else {"seed": seed}  # ik's own default seed is 0, as here
     solve_ik(model, np.eye(4), model.clip(model.neutral()), **probe, **{**options, "max_iter": 0})  # checks options
     try:
-        Q0 = da.broadcast_to(Q0, batch + (model.nq,), chunks=T.chunks[:-2] + ((model.nq,),))
+        if Q0.shape != batch + (model.nq,):
+            Q0 = da.broadcast_to(Q0, batch + (model.nq,))
     except ValueError:
         raise ShapeError(f"q0 {Q0.shape} does not broadcast against the targets' batch {batch}") from None
     Q0 = Q0.rechunk(T.chunks[:-2] + ((model.nq,),))

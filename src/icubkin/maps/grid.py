@@ -100,9 +100,13 @@ class Grid:
     def block_count(self) -> int:
         return int(np.prod(self.nblocks))
 
+    def coordinates(self, lattice) -> np.ndarray:
+        """Voxel centres [m] of lattice indices: ``resolution * k`` rounded to 1e-10 m (0.3, not 0.300...04)."""
+        return np.round(self.resolution * np.asarray(lattice, dtype=np.float64), 10)
+
     def axis(self, d: int) -> np.ndarray:
         """Voxel centres along axis ``d`` (0 = x, 1 = y, 2 = z) [m]."""
-        return self.resolution * (self.start[d] + np.arange(self.shape[d], dtype=np.float64))
+        return self.coordinates(self.start[d] + np.arange(self.shape[d]))
 
     def slices(self, b: int) -> tuple[slice, slice, slice]:
         """The voxel ranges of block ``b`` along x, y, z."""
@@ -118,7 +122,7 @@ class Grid:
 
     def positions(self, b: int) -> np.ndarray:
         """(bx, by, bz, 3) voxel centres of block ``b`` in the base frame [m]."""
-        return self.resolution * self.lattice(b).astype(np.float64)
+        return self.coordinates(self.lattice(b))
 
     def within(self, positions: np.ndarray) -> np.ndarray:
         """(...) bool: centres (..., 3) inside the reach sphere."""
