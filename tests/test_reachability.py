@@ -236,6 +236,6 @@ def test_the_viewer_overlay(cli_map):
         handle = show_map(viewer, cli_map)
         assert len(handle.points) == reachable.sum()
         index = ds.reachability_index.values[reachable]
-        assert np.array_equal(handle.colors, index_colors(index))
+        assert np.array_equal(handle.colors, index_colors(index, index.max()))
         assert len(np.unique(handle.colors, axis=0)) > 1  # coloured by the index, not one colour
     assert tuple(index_colors(np.array([0.0, 100.0]))[0]) != tuple(index_colors(np.array([0.0, 100.0]))[1])

@@ -8,6 +8,7 @@ same command on the same DIR resumes from the blocks already written.
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -51,15 +52,19 @@ def _reachability(args) -> int:
         block=args.block,
     )
     label = f"icub {args.version}, root frame; torso {args.torso}"
-    run = reachability_map(
-        chain,
-        args.out,
-        spec,
-        label=label,
-        attrs={"torso": args.torso, "version": args.version},
-        scheduler=args.scheduler,
-        workers=args.workers,
-    )
+    try:
+        run = reachability_map(
+            chain,
+            args.out,
+            spec,
+            label=label,
+            attrs={"torso": args.torso, "version": args.version},
+            scheduler=args.scheduler,
+            workers=args.workers,
+        )
+    except KeyboardInterrupt:
+        print("icubkin: interrupted; the blocks written are kept: rerun the same command to resume", file=sys.stderr)
+        return 130
     model = compile(chain)
     shoulder = _shoulder_segment(chain)
     point = fk(model, model.clip(model.neutral()), shoulder)[:3, 3]
@@ -96,5 +101,5 @@ def register(subparsers) -> None:
         "--max-iter-position", type=int, default=400, help="IK iterations per position-only solve (default 400)"
     )
     r.add_argument("--seed", type=int, default=0, help="the map's seed (each voxel's IK seed derives from it)")
-    r.add_argument("--block", type=int, default=8, help="voxels along a block's edge (default 8)")
+    r.add_argument("--block", type=int, default=6, help="voxels along a block's edge (default 6)")
     r.set_defaults(func=_reachability)

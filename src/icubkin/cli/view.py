@@ -28,7 +28,7 @@ def _view(args) -> int:
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
     if args.map is not None:
         try:
-            points = show_map(viewer, args.map).points
+            points = show_map(viewer, args.map, args.version).points
         except BaseException:
             viewer.close()  # no server left running behind the error
             raise
@@ -39,24 +39,30 @@ def _view(args) -> int:
     return 0
 
 
-def show_map(viewer, directory):
+def show_map(viewer, directory, version: str | None = None):
     """Draw the reachability map in ``directory`` (``icubkin reachability --out``) in ``viewer``; returns its handle.
 
-    Each voxel whose position is reachable is a point coloured by its index (0 % dark red .. 100 %
-    dark green). The map's coordinates are in its chain's base frame; a map whose base is not the
-    viewer's root frame is refused (the base moves with the torso, so there is no one placement).
+    Each voxel whose position is reachable is a point coloured by its index, from 0 % (dark red) to
+    the map's highest index (dark green). The map's coordinates are in its chain's base frame; a map
+    whose base is not the viewer's root frame is refused (the base moves with the torso, so there is
+    no one placement).
+    ``version``: the viewer's model version, to warn when the map was made with another.
     """
     from ..errors import IcubkinError
     from ..maps import index_colors, map_points, read_map
 
     ds = read_map(directory)
+    made = ds.attrs.get("version")
+    if version is not None and made is not None and made != version:
+        print(f"icubkin: warning: the map is of model version {made}, the viewer shows {version}", file=sys.stderr)
     base = ds.attrs.get("base")
     root = viewer.robot.base_name if hasattr(viewer.robot, "base_name") else "root"
     if base != root:
         raise IcubkinError(f"the map is in frame {base!r}, the viewer shows {root!r} (make the map without --base)")
     points, index = map_points(ds)
     res = float(ds.attrs.get("resolution_m", 0.05))
-    return viewer.show_points("reachability", points, index_colors(index), point_size=0.6 * res)
+    top = float(index.max()) if len(index) and index.max() > 0 else 100.0
+    return viewer.show_points("reachability", points, index_colors(index, top), point_size=0.6 * res)
 
 
 def register(subparsers) -> None:

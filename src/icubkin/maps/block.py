@@ -58,7 +58,7 @@ class MapSpec:
     tol_pos: float = 1e-5
     tol_rot: float = 1e-4
     seed: int = 0
-    block: int = 8
+    block: int = 6
 
     def __post_init__(self):
         from .. import options

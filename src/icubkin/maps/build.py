@@ -38,7 +38,8 @@ __all__ = ["MapRun", "reachability_map", "map_parameters", "grid_of", "model_dig
 
 @dataclass(frozen=True)
 class MapRun:
-    """What one run did: sizes, the solves it ran, its wall time [s]."""
+    """What one run did: sizes, the solves it ran, its wall time [s] (cluster start included), the
+    workers' busy time [s] (the blocks' durations summed)."""
 
     path: Path
     voxels: int
@@ -50,6 +51,12 @@ class MapRun:
     solves: int
     seconds: float
     workers: int
+    busy_seconds: float = 0.0
+
+    @property
+    def solves_per_busy_second(self) -> float:
+        """Solves per second of one worker's time (the blocks' own durations, summed)."""
+        return self.solves / self.busy_seconds if self.busy_seconds > 0 else 0.0
 
     @property
     def solves_per_second(self) -> float:
@@ -60,7 +67,8 @@ class MapRun:
         return (
             f"reachability: {self.voxels} voxels ({self.within} within the reach bound, {self.position_reachable} "
             f"position-reachable), {self.blocks} blocks ({self.blocks_resumed} already done), {self.solves} IK solves "
-            f"in {self.seconds:.1f} s ({self.solves_per_second:.0f} solves/s, {self.workers} workers) -> {self.path}"
+            f"in {self.seconds:.1f} s ({self.solves_per_second:.0f} solves/s, {self.workers} workers; "
+            f"{self.solves_per_busy_second:.0f} solves/s per busy worker) -> {self.path}"
         )
 
 
@@ -188,13 +196,16 @@ def reachability_map(
             work.append(b)
         else:
             store.write_block(group, grid, _empty_block(grid, b))
-    solves, nworkers = 0, 0
+    # the blocks nearest the sphere's centre (the shoulder) hold the reachable voxels and most of the
+    # solves: submitted first, they do not leave one worker busy at the end while the others idle
+    work.sort(key=lambda b: float(np.linalg.norm(grid.positions(b).mean(axis=(0, 1, 2)) - grid.centre)))
+    solves, nworkers, busy = 0, 0, 0.0
     if work:
         if client is None:
             with open_client(scheduler, workers, processes=processes) as c:
-                solves, nworkers = _run(c, model, spec, grid, group, work, resumed, on_block)
+                solves, nworkers, busy = _run(c, model, spec, grid, group, work, resumed, on_block)
         else:
-            solves, nworkers = _run(client, model, spec, grid, group, work, resumed, on_block)
+            solves, nworkers, busy = _run(client, model, spec, grid, group, work, resumed, on_block)
     seconds = time.perf_counter() - t0
     pr = np.asarray(group["position_reachable"][...])
     within = np.asarray(group["within_reach_bound"][...])
@@ -209,27 +220,29 @@ def reachability_map(
         solves,
         seconds,
         nworkers,
+        busy,
     )
     _log_run(Path(out), run)
     return run
 
 
-def _run(c, model, spec, grid, group, work, resumed, on_block) -> tuple[int, int]:
+def _run(c, model, spec, grid, group, work, resumed, on_block) -> tuple[int, int, float]:
     threads = host_threads(c)
     [shared] = c.scatter([model], broadcast=True)
     futures = [c.submit(solve_block, shared, spec, grid, b, threads, pure=False) for b in work]
-    solves = 0
+    solves, busy = 0, 0.0
     try:
         for f in progress(futures, total=len(work) + resumed, desc="blocks", initial=resumed):
             result = f.result()
             store.write_block(group, grid, result)
             solves += result.solves
+            busy += result.seconds
             if on_block is not None:
                 on_block(result)
     finally:
         for f in futures:
             f.cancel()
-    return solves, len(threads)
+    return solves, len(threads), busy
 
 
 def _log_run(out: Path, run: MapRun) -> None:
@@ -248,6 +261,7 @@ def _log_run(out: Path, run: MapRun) -> None:
             "solves": run.solves,
             "seconds": round(run.seconds, 3),
             "solves_per_second": round(run.solves_per_second, 1),
+            "busy_seconds": round(run.busy_seconds, 3),
             "workers": run.workers,
             "time": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
         }

@@ -15,9 +15,9 @@ __all__ = ["slices", "map_points", "index_colors"]
 _STOPS = np.array([[120, 20, 30], [230, 90, 40], [240, 210, 60], [90, 190, 80], [20, 110, 60]], dtype=np.float64)
 
 
-def index_colors(index) -> np.ndarray:
-    """(n, 3) uint8 RGB for reachability indices (n,) in % (the scale of :data:`_STOPS`)."""
-    t = np.clip(np.asarray(index, dtype=np.float64) / 100.0, 0.0, 1.0) * (len(_STOPS) - 1)
+def index_colors(index, top: float = 100.0) -> np.ndarray:
+    """(n, 3) uint8 RGB for reachability indices (n,) in %: 0 dark red .. ``top`` and above dark green."""
+    t = np.clip(np.asarray(index, dtype=np.float64) / max(float(top), 1e-12), 0.0, 1.0) * (len(_STOPS) - 1)
     k = np.minimum(t.astype(np.int64), len(_STOPS) - 2)
     f = (t - k)[:, None]
     return np.round(_STOPS[k] * (1 - f) + _STOPS[k + 1] * f).astype(np.uint8)
@@ -46,7 +46,9 @@ def slices(ds, through, path: Path | str, *, title: str = "") -> Path:
     """Three slices of the index and of the best manipulability through ``through`` (3,) [m]: a PNG.
 
     Planes: z = const (seen from above), y = const (from the side), x = const (from the front),
-    each through the voxel nearest ``through`` (the shoulder, say) and marked with a cross.
+    each through the voxel nearest ``through`` (the shoulder, say) and marked with a cross. Voxels
+    whose position is unreachable are blank; the index's colour scale ends at the map's highest
+    index (rounded up to 10 %), so that low indices stay readable.
     """
     import matplotlib
 
@@ -56,8 +58,9 @@ def slices(ds, through, path: Path | str, *, title: str = "") -> Path:
     x, y, z = (ds[d].values for d in ("x", "y", "z"))
     p = np.asarray(through, dtype=np.float64)
     ix, iy, iz = _nearest(x, p[0]), _nearest(y, p[1]), _nearest(z, p[2])
-    index = np.asarray(ds["reachability_index"].values)
+    index = np.where(ds["position_reachable"].values, ds["reachability_index"].values, np.nan)
     manip = np.asarray(ds["best_manipulability"].values)
+    vmax = float(min(100.0, max(10.0, 10.0 * np.ceil(np.nanmax(index, initial=0.0) / 10.0))))
     cuts = [
         (f"z = {z[iz]:.3f} m", index[:, :, iz], manip[:, :, iz], x, y, "x [m]", "y [m]", (p[0], p[1])),
         (f"y = {y[iy]:.3f} m", index[:, iy, :], manip[:, iy, :], x, z, "x [m]", "z [m]", (p[0], p[2])),
@@ -68,7 +71,7 @@ def slices(ds, through, path: Path | str, *, title: str = "") -> Path:
     top = np.nanmax(manip) if np.isfinite(manip).any() else 1.0
     for c, (name, a, m, h, v, hl, vl, mark) in enumerate(cuts):
         extent = (h[0] - half, h[-1] + half, v[0] - half, v[-1] + half)
-        im0 = axes[0, c].imshow(a.T, origin="lower", extent=extent, vmin=0, vmax=100, cmap="RdYlGn")
+        im0 = axes[0, c].imshow(a.T, origin="lower", extent=extent, vmin=0, vmax=vmax, cmap="RdYlGn")
         im1 = axes[1, c].imshow(m.T, origin="lower", extent=extent, vmin=0, vmax=top, cmap="viridis")
         for r in (0, 1):
             axes[r, c].plot(*mark, "k+", markersize=12)
@@ -76,6 +79,8 @@ def slices(ds, through, path: Path | str, *, title: str = "") -> Path:
             axes[r, c].set_ylabel(vl)
             axes[r, c].set_aspect("equal")
         axes[0, c].set_title(f"reachability index, {name}")
+        for r in (0, 1):
+            axes[r, c].set_facecolor((0.92, 0.92, 0.92))  # blank: position unreachable
         axes[1, c].set_title(f"best manipulability, {name}")
     fig.colorbar(im0, ax=axes[0, :].tolist(), label="reachability index D [%]", shrink=0.8)
     fig.colorbar(im1, ax=axes[1, :].tolist(), label="sqrt(det(J J^T))", shrink=0.8)
