@@ -114,3 +114,9 @@ def test_kdl_method_by_blocks(model, Q):
     res = ikd.ik(model, da.from_array(T, chunks=(4, 4, 4)), method="lma", max_iter=50).compute()
     direct = icubkin.ik.ik(model, T, method="lma", max_iter=50)
     assert np.array_equal(res.q, direct.q) and np.array_equal(res.success, direct.success)
+
+
+def test_client_refuses_a_size_for_a_running_cluster():
+    with pytest.raises(ModelError, match="LocalCluster"):
+        with ikd.client("tcp://127.0.0.1:1", workers=2):
+            pass
