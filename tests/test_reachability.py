@@ -162,6 +162,12 @@ def test_other_parameters_on_the_same_directory_are_refused(cli_map, arm, tmp_pa
     assert (
         main(["reachability", "--tip", "r_hand", "--resolution", "0.3", "--orientations", "3", "--out", str(out)]) == 2
     )
+    with pytest.raises(icubkin.ModelError, match="chain ends at 'r_hand'"):
+        reachability_map(arm, tmp_path / "tip", MapSpec("l_hand", 0.3, 2))
+    with pytest.raises(icubkin.UnknownNameError):
+        reachability_map(arm, tmp_path / "frozen", MapSpec("r_hand", 0.3, 2, ("torso_pich",)))
+    with pytest.raises(icubkin.ModelError):
+        MapSpec("r_hand", 0.3, 0)
 
 
 def _free_port() -> int:

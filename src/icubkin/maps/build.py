@@ -26,8 +26,9 @@ import numpy as np
 
 from ..dask.cluster import client as open_client
 from ..dask.cluster import host_threads, progress
+from ..errors import ModelError
 from ..ik.api import as_model
-from ..model.compiled import Model
+from ..model.compiled import Model, ModelKind
 from . import store
 from .block import BlockResult, MapSpec, solve_block
 from .grid import Grid, make_grid, reach_sphere
@@ -177,8 +178,9 @@ def reachability_map(
         on_block: called with each block's result after it is written (progress hooks, tests).
     """
     model = as_model(chain)
-    if spec.tip != model.tip_name:
-        model.path(spec.tip)  # an unknown tip fails here
+    if model.kind is not ModelKind.CHAIN or spec.tip != model.tip_name:
+        raise ModelError(f"a map is of a chain's tip: the chain ends at {model.tip_name!r}, the spec asks {spec.tip!r}")
+    model.columns(spec.frozen)  # unknown joint names fail here, not in a task
     grid = grid_of(model, spec)
     params = map_parameters(model, spec, grid)
     path = Path(out) / store.STORE_NAME
