@@ -27,12 +27,13 @@ from .errors import (
 )
 from .ik import IKMethod, IKReason, IKResult, VelocityMethod
 from .io.urdf import load_urdf, read_urdf, save_urdf
-from .kinematics import Data, fk, fk_all, jacobian
-from .model import Chain, DHConvention, DHRow, Joint, JointType, Model, Segment, Tree, compile
+from .kinematics import Data, com, com_jacobian, fk, fk_all, jacobian, mass
+from .model import Chain, DHConvention, DHRow, Inertia, Joint, JointType, Model, Segment, Tree, compile
 from .model.coupling import CoupledTree, Coupling
 from .model.view import Evaluation as _Evaluation
 from .model.view import register as _register
 from .robots.icub import icub
+from .robots.icub.official import icub_urdf
 
 # the free functions behind the friendly views (model/view.py says why they are wired here)
 _register(
@@ -43,6 +44,9 @@ _register(
         bound=_kinematics.bound,
         ik=_ik.ik,
         ik_velocity=_ik.ik_velocity,
+        mass=_kinematics.mass,
+        com=_kinematics.com,
+        com_jacobian=_kinematics.com_jacobian,
     )
 )
 
@@ -50,6 +54,11 @@ __version__ = "0.1.0"
 
 __all__ = [
     "icub",
+    "icub_urdf",
+    "Inertia",
+    "com",
+    "com_jacobian",
+    "mass",
     "Chain",
     "Tree",
     "Segment",

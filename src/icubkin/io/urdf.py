@@ -13,6 +13,14 @@ root link plays the tree's ``world`` frame); ``planar`` is refused. Segments are
 ordered as their joints appear in the file (stably sorted so a parent comes
 first); meshes and other geometry are read only with ``geometry=True``.
 
+Inertias: a link's ``<inertial>`` (origin xyz/rpy, mass, ixx..izz) becomes its segment's
+:class:`~icubkin.model.inertia.Inertia`, expressed in the link frame (the segment's tip frame);
+the root link's becomes the tree's ``root_inertia``. Fixed links stay segments (their frames are
+named), each with its own inertia; the centre-of-mass kernels merge them into their moving parents
+(parallel-axis theorem, :func:`icubkin.model.compiled.fold_fixed_tree`), and the ``<segment>__axis``
+pairs folded on import merge their two bodies the same way. A floating-base URDF's world link
+(the parent of the floating joint) is fixed in the world; an inertial on it is ignored.
+
 Safety: the text is parsed with ``defusedxml`` (entity declarations, external
 references and DTD tricks are refused before any expansion), files above
 ``max_bytes`` (10 MiB by default) are refused before they are read, and every
@@ -52,6 +60,7 @@ import numpy as np
 
 from ..errors import ModelError, UrdfError, did_you_mean
 from ..model.coupling import CoupledTree, Coupling
+from ..model.inertia import Inertia
 from ..model.joint import Joint
 from ..model.segment import Segment
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
@@ -243,6 +252,23 @@ def _geometry(link_el, lname: str) -> list[Geometry]:
     return out
 
 
+def _inertial(link_el, lname: str, where: str) -> Inertia | None:
+    """The link's ``<inertial>`` as an :class:`Inertia` in the link frame, or None when it has none."""
+    el = link_el.find("inertial")
+    if el is None:
+        return None
+    what = f"link {lname!r}: <inertial>"
+    m_el = el.find("mass")
+    mass = 0.0 if m_el is None else _attr_number(m_el, "value", 0.0, what + " <mass>")
+    i_el = el.find("inertia")
+    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+    moments = [0.0] * 6 if i_el is None else [_attr_number(i_el, k, 0.0, what + " <inertia>") for k in keys]
+    try:
+        return Inertia.from_urdf(mass, _origin(el, what), moments, what=f"{where}: {what}")
+    except ModelError as exc:
+        raise UrdfError(str(exc)) from None
+
+
 @dataclass
 class _J:
     name: str
@@ -257,7 +283,13 @@ class _J:
 
 
 def read_urdf(
-    source, *, geometry: bool = False, mimic: bool = True, max_bytes: int = MAX_BYTES, merge_axis_links: bool = True
+    source,
+    *,
+    geometry: bool = False,
+    mimic: bool = True,
+    max_bytes: int = MAX_BYTES,
+    merge_axis_links: bool = True,
+    floating_base: bool = False,
 ) -> UrdfModel:
     """Read a URDF into a tree, its mimic coupling and (optionally) its geometry.
 
@@ -268,6 +300,8 @@ def read_urdf(
             joint raises); False leaves the coupling the identity, as :func:`load_urdf` does.
         max_bytes: refuse larger inputs before parsing them.
         merge_axis_links: fold the ``<segment>__axis`` links that :func:`save_urdf` writes.
+        floating_base: hang the root link on a ``world`` frame by the tree's six floating-base
+            joints (``base_x .. base_roll``, leading ``q``), for a file without a floating joint.
 
     Raises:
         UrdfError: malformed, hostile or too large input, bad numbers, or links that do not form one tree.
@@ -421,15 +455,17 @@ def read_urdf(
                 joint = Joint.revolute(j.name, R @ j.axis, p, lower=lo, upper=up)
             else:
                 joint = Joint.prismatic(j.name, R @ j.axis, lower=j.lower, upper=j.upper)
-            segs.append(Segment(j.child, joint, j.origin))
+            seg = Segment(j.child, joint, j.origin)
         except ModelError as exc:
             raise UrdfError(f"{where}: joint {j.name!r}: {exc}") from None
+        segs.append(seg.with_inertia(_inertial(links[j.child], j.child, where)))
         parents.append(j.parent)
 
     if merge_axis_links:
         segs, parents = _merge_axis_links(segs, parents, children)
 
-    tree = _make_tree(tree_root, bool(floating), segs, parents, where)
+    root_inertia = _inertial(links[tree_root], tree_root, where)
+    tree = _make_tree(tree_root, bool(floating) or floating_base, segs, parents, where, root_inertia)
     coupling = Coupling.identity(tree)
     if mimic and mimics:
         try:
@@ -467,29 +503,41 @@ def _merge_axis_links(segs, parents, children):
         if not target or len(kids) != 1 or kids[0].type != "fixed" or kids[0].child != target:
             continue
         t = index[target]
-        # the pair's pose: motion(q) @ f_axis @ f_fixed, i.e. one segment with the moving joint
-        segs[k] = Segment(target, s.joint, segs[k].f_tip @ segs[t].f_tip)
+        # the pair's pose: motion(q) @ f_axis @ f_fixed, i.e. one segment with the moving joint; the
+        # axis link's body, re-expressed in the target's frame, joins the target's
+        body = segs[t].inertia
+        if s.inertia is not None:
+            moved = s.inertia.transformed(np.linalg.inv(segs[t].f_tip))
+            body = moved if body is None else body + moved
+        segs[k] = Segment(target, s.joint, segs[k].f_tip @ segs[t].f_tip, body)
         drop.add(t)
     keep = [k for k in range(len(segs)) if k not in drop]
     # X keeps its name, so X's children need no renaming; X takes the axis link's place
     return [segs[k] for k in keep], [parents[k] for k in keep]
 
 
-def _make_tree(root: str, floating: bool, segs: Sequence[Segment], parents: Sequence[str], where: str) -> Tree:
+def _make_tree(
+    root: str, floating: bool, segs: Sequence[Segment], parents: Sequence[str], where: str, root_inertia=None
+) -> Tree:
     """One Tree in one step (add_segment per link would be quadratic)."""
-    reserved = set(FLOATING_BASE_JOINTS) if floating else set()
+    reserved = set(FLOATING_BASE_JOINTS) | {"world"} if floating else set()
+    if root in reserved:
+        raise UrdfError(
+            f"{where}: the root link is named {root!r}, a name the floating-base tree reserves for its fixed "
+            f"frame; load it with a fixed base (its root link already plays the world)"
+        )
     for s in segs:
         if s.name in reserved:
             raise UrdfError(
                 f"{where}: link {s.name!r} clashes with a name the tree reserves "
-                f"({', '.join(FLOATING_BASE_JOINTS)} with a floating base)"
+                f"({', '.join(FLOATING_BASE_JOINTS)} and world with a floating base)"
             )
-    return Tree.from_segments(zip(segs, parents), root, floating)
+    return Tree.from_segments(zip(segs, parents), root, floating, root_inertia=root_inertia)
 
 
-def load_urdf(source, *, max_bytes: int = MAX_BYTES) -> Tree:
+def load_urdf(source, *, max_bytes: int = MAX_BYTES, floating_base: bool = False) -> Tree:
     """The kinematic tree of a URDF (see :func:`read_urdf`; mimic joints are ordinary joints here)."""
-    return read_urdf(source, mimic=False, max_bytes=max_bytes).tree
+    return read_urdf(source, mimic=False, max_bytes=max_bytes, floating_base=floating_base).tree
 
 
 # the writer lives in its own module (it does not import this one); its names are re-exported here

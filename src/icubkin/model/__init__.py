@@ -3,6 +3,7 @@
 from .chain import Chain
 from .compiled import Model, ModelKind, StepCode, compile
 from .dh import DHConvention, DHRow, segments_from_dh
+from .inertia import Inertia
 from .joint import Joint, JointType
 from .segment import Segment
 from .tree import FLOATING_BASE_JOINTS, Tree
@@ -11,6 +12,7 @@ __all__ = [
     "Joint",
     "JointType",
     "Segment",
+    "Inertia",
     "Chain",
     "Tree",
     "DHRow",

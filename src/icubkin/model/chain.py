@@ -132,3 +132,19 @@ class Chain(_names.JointSet):
     def ik_velocity(self, q, twist, **options):
         """Joint velocities (..., nq) giving the tip the twist (..., 6) at ``q``; see :func:`icubkin.ik.ik_velocity`."""
         return evaluation().ik_velocity(self.model, q, twist, **options)
+
+    # --- masses: the bodies the chain's joints carry ----------------------------------------------
+    @property
+    def mass(self) -> float:
+        """The mass of the chain's segments [kg]: the bodies its joints carry (each segment's
+        inertia; a segment without one counts as massless). The body at the chain's base frame is
+        not in the chain (see :meth:`icubkin.model.tree.Tree.chain`)."""
+        return evaluation().mass(self.model)
+
+    def com(self, q) -> np.ndarray:
+        """Centre of mass of the chain's segments in its base frame [m]: (..., nq) -> (..., 3)."""
+        return evaluation().com(self.model, q)
+
+    def com_jacobian(self, q) -> np.ndarray:
+        """d com / d q of the chain's segments, base frame: (..., nq) -> (..., 3, nq)."""
+        return evaluation().com_jacobian(self.model, q)

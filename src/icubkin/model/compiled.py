@@ -18,6 +18,12 @@ read-only views of the same numbers (``parents``, ``step_codes``, ``q_columns``,
 
 Frames: every pose a model's functions return is in its base frame ``base_name`` (a chain's
 base, a tree's root, or ``world`` for a floating base). Units: metres and radians.
+
+Masses: ``kernel_inertia`` (m + 1, 4) float64 holds each segment's mass [kg] and centre of mass
+in its tip frame [m] (zeros for a segment without an inertia), then one row for the *base body*:
+the mass fixed to the base frame (a fixed-base tree's root link) and its centre of mass in the
+base frame. :meth:`Model.mass_model` folds fixed segments into their moving ancestors for the
+centre-of-mass kernels (:mod:`icubkin.kernels.com`).
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ import numpy as np
 from .. import spatial
 from ..errors import ShapeError, UnknownNameError
 from ._names import columns_of
+from .inertia import Inertia
 from .joint import JointType
 from .segment import Segment
 
@@ -86,6 +93,10 @@ class Model:
         kernel_ints, kernel_geo: the arrays as the kernels receive them (writable flags, because numba
             dispatches read-only arrays measurably slower; never written). Use ``ints``/``geo`` to read.
         segments: the (possibly folded) segments the arrays were compiled from.
+        base_inertia: the body fixed to the base frame (a fixed-base tree's root link), expressed in
+            the base frame, or None.
+        kernel_inertia: (m + 1, 4) per segment (mass [kg], centre of mass in its tip frame [m]), and
+            last the base body's (mass, centre of mass in the base frame); see the module docstring.
     """
 
     kind: ModelKind
@@ -99,6 +110,8 @@ class Model:
     segments: tuple[Segment, ...] = field(repr=False)
     tip_name: str | None = None
     floating_base: bool = False
+    base_inertia: Inertia | None = field(default=None, repr=False)
+    kernel_inertia: np.ndarray = field(default_factory=lambda: np.zeros((1, 4)), repr=False)
     #: per-model caches of the layers above (tip paths, bound kernels, stacked IK paths, reach
     #: bounds), keyed by a name each layer owns; filled on first use, dropped when pickled.
     cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
@@ -169,6 +182,34 @@ class Model:
         out[:, :3, 3] = self.geo[:, 15:18]
         out[:, 3, 3] = 1.0
         return out
+
+    # --- masses ------------------------------------------------------------------------------------
+    @property
+    def masses(self) -> np.ndarray:
+        """(m,) each segment's mass [kg] (0 for a segment without an inertia), read-only."""
+        return _readonly(self.kernel_inertia[:-1, 0])
+
+    @property
+    def total_mass(self) -> float:
+        """The mass of every segment and of the base body [kg]."""
+        return float(self.kernel_inertia[:, 0].sum())
+
+    @property
+    def has_inertia(self) -> bool:
+        """Whether any segment (or the base body) carries an inertia."""
+        return self.base_inertia is not None or any(s.inertia is not None for s in self.segments)
+
+    def mass_model(self) -> Model:
+        """This model for the centre-of-mass kernels: its moving segments only, each carrying the
+        bodies of the fixed segments below it (parallel-axis theorem, :func:`fold_fixed_tree`).
+
+        Same ``q`` columns and base frame; fixed segments hung on the base join the base body. Built
+        once and cached.
+        """
+        hit = self.cache.get("mass_model")
+        if hit is None:
+            hit = self.cache["mass_model"] = fold_fixed_tree(self)
+        return hit
 
     # --- configurations -----------------------------------------------------------------------------
     def neutral(self) -> np.ndarray:
@@ -303,8 +344,12 @@ def compile_segments(
     kind: ModelKind,
     tip_name: str | None = None,
     floating_base: bool = False,
+    base_inertia: Inertia | None = None,
 ) -> Model:
-    """A :class:`Model` from segments in topological order, their parent indices and q columns."""
+    """A :class:`Model` from segments in topological order, their parent indices and q columns.
+
+    ``base_inertia``: a body fixed to the base frame, expressed in it (a fixed-base tree's root link).
+    """
     m = len(segments)
     ints = np.empty((m, 3), dtype=np.int64)
     geo = np.zeros((m, 18), dtype=np.float64)
@@ -329,6 +374,14 @@ def compile_segments(
         raise ShapeError(f"limits must have {len(joint_names)} values, got {lo.shape} and {up.shape}")
     lo.setflags(write=False)
     up.setflags(write=False)
+    inertia = np.zeros((m + 1, 4), dtype=np.float64)
+    for k, seg in enumerate(segments):
+        if seg.inertia is not None:
+            inertia[k, 0] = seg.inertia.mass
+            inertia[k, 1:] = seg.inertia.com
+    if base_inertia is not None:
+        inertia[m, 0] = base_inertia.mass
+        inertia[m, 1:] = base_inertia.com
     return Model(
         kind,
         str(base_name),
@@ -341,6 +394,75 @@ def compile_segments(
         tuple(segments),
         tip_name,
         floating_base,
+        base_inertia,
+        inertia,
+    )
+
+
+def _added(a: Inertia | None, b: Inertia | None) -> Inertia | None:
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return a + b
+
+
+def fold_fixed_tree(model: Model) -> Model:
+    """``model`` with every fixed segment folded into its nearest moving ancestor (or the base body).
+
+    A fixed segment's body, expressed in the ancestor's tip frame through the fixed frames between
+    them, is added to the ancestor's (parallel-axis theorem); a moving segment below fixed ones is
+    re-rooted (:meth:`Segment.transformed`) on that ancestor. The bodies and their poses at every
+    ``q`` are unchanged; only moving segments remain, in the same order, so the centre-of-mass
+    kernels take one step per joint (as pinocchio's URDF reader merges fixed links).
+    """
+    parents = model.kernel_ints[:, 0]
+    carrier: list[int] = []  # per segment: its nearest moving ancestor-or-self, -1 for the base
+    above: list[np.ndarray] = []  # per segment: its tip frame in its carrier's tip frame
+    attach: dict[int, int] = {}  # per moving segment: the moving segment (or -1) it now hangs on
+    moved: dict[int, Segment] = {}
+    bodies: dict[int, Inertia | None] = {}
+    base = model.base_inertia
+    for k, seg in enumerate(model.segments):
+        par = int(parents[k])
+        on = carrier[par] if par >= 0 else -1
+        lead = above[par] if par >= 0 else np.eye(4)  # the parent's tip frame in ``on``'s tip frame
+        if seg.joint.is_moving:
+            carrier.append(k)
+            above.append(np.eye(4))
+            attach[k] = on
+            bare = Segment(seg.name, seg.joint, seg.f_tip)  # its body is added once the fixed ones are in
+            moved[k] = bare if par < 0 or on == par else bare.transformed(lead)
+            bodies[k] = seg.inertia
+            continue
+        X = lead @ seg.f_tip
+        carrier.append(on)
+        above.append(X)
+        if seg.inertia is not None:
+            body = seg.inertia.transformed(X)
+            if on < 0:
+                base = _added(base, body)
+            else:
+                bodies[on] = _added(bodies[on], body)
+    keep = sorted(moved)
+    new_index = {k: i for i, k in enumerate(keep)}
+    segs, new_parents, cols = [], [], []
+    for k in keep:
+        on = attach[k]
+        segs.append(moved[k].with_inertia(bodies[k]))
+        new_parents.append(new_index[on] if on >= 0 else -1)
+        cols.append(int(model.kernel_ints[k, 2]))
+    return compile_segments(
+        segs,
+        new_parents,
+        cols,
+        model.joint_names,
+        model.lower,
+        model.upper,
+        model.base_name,
+        ModelKind.TREE,
+        floating_base=model.floating_base,
+        base_inertia=base,
     )
 
 
@@ -351,7 +473,9 @@ def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
     segment joins that segment's ``f_tip``; fixed frames before the first moving
     joint turn the first moving segment (:meth:`Segment.transformed`). The folded
     segments keep the moving segments' names; use it only where intermediate
-    frames are not returned (tip FK, Jacobians, IK).
+    frames are not returned (tip FK, Jacobians, IK). A fixed segment's body joins the moving
+    segment it folds into; bodies of fixed segments before the first moving joint are dropped
+    (paths serve tip kinematics; the centre of mass uses :func:`fold_fixed_tree`).
     """
     out: list[Segment] = []
     lead = None
@@ -361,7 +485,10 @@ def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
             lead = None
         elif out:
             last = out[-1]
-            out[-1] = Segment(last.name, last.joint, last.f_tip @ seg.f_tip)
+            # the tip frame moves to the fixed child's: both bodies are re-expressed there
+            F = spatial.inverse(seg.f_tip)
+            mine = None if last.inertia is None else last.inertia.transformed(F)
+            out[-1] = Segment(last.name, last.joint, last.f_tip @ seg.f_tip, _added(mine, seg.inertia))
         else:
             lead = seg.f_tip if lead is None else lead @ seg.f_tip
     if lead is not None:  # no moving joint after them: one fixed segment carries the lot

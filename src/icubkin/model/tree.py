@@ -11,6 +11,11 @@ one-DoF joints whose values lead ``q``: ``base_x, base_y, base_z`` [m] then
 ``base_yaw, base_pitch, base_roll`` [rad], so the root's pose in the world is
 ``Trans(x, y, z) Rz(yaw) Ry(pitch) Rx(roll)`` (KDL's ``Frame(RPY(roll,
 pitch, yaw), p)``). These coordinates are singular at pitch = +-pi/2 only.
+
+Masses: each segment may carry an :class:`~icubkin.model.inertia.Inertia` (in its tip frame), and
+the root body one too (``root_inertia``, in the root frame): with a fixed base it stays fixed in
+the base frame and counts in ``mass`` and ``com``; with a floating base it is the body of the
+segment named ``root`` (the one moved by ``base_roll``).
 """
 
 from __future__ import annotations
@@ -24,6 +29,7 @@ from ..errors import ModelError, UnknownNameError
 from . import _names
 from .chain import Chain
 from .compiled import Model, ModelKind, compile_segments
+from .inertia import Inertia
 from .joint import Joint
 from .segment import Segment
 from .view import evaluation
@@ -56,13 +62,27 @@ class Tree(_names.JointSet):
     Args:
         root: name of the root frame (KDL's "root").
         floating_base: join the root to a ``world`` frame by a 6-DoF joint.
+        root_inertia: the root body's :class:`~icubkin.model.inertia.Inertia`, in the root frame
+            (see the module docstring); None for a massless root.
     """
 
-    def __init__(self, root: str = "root", floating_base: bool = False, *, _segments=(), _parents=()):
+    def __init__(
+        self,
+        root: str = "root",
+        floating_base: bool = False,
+        *,
+        root_inertia: Inertia | None = None,
+        _segments=(),
+        _parents=(),
+    ):
         self._root = str(root)
         self._floating = bool(floating_base)
+        if root_inertia is not None and not isinstance(root_inertia, Inertia):
+            raise ModelError(f"root_inertia must be an Inertia or None, got {type(root_inertia).__name__}")
+        self._root_inertia = root_inertia
         if not _segments and self._floating:
             fs = _floating_segments(self._root)
+            fs[-1] = fs[-1].with_inertia(root_inertia)  # the floating root body is a segment
             _segments, _parents = tuple(fs), tuple(range(-1, len(fs) - 1))
         self._segments: tuple[Segment, ...] = tuple(_segments)
         self._parents: tuple[int, ...] = tuple(_parents)
@@ -73,13 +93,18 @@ class Tree(_names.JointSet):
     # --- building ---------------------------------------------------------------------
     @classmethod
     def from_segments(
-        cls, pairs: Iterable[tuple[Segment, str]], root: str = "root", floating_base: bool = False
+        cls,
+        pairs: Iterable[tuple[Segment, str]],
+        root: str = "root",
+        floating_base: bool = False,
+        *,
+        root_inertia: Inertia | None = None,
     ) -> Tree:
         """A tree in one step from ``(segment, parent name)`` pairs, parents before children.
 
         Equivalent to ``add_segment`` pair by pair, without copying the tree each time.
         """
-        tree = cls(root, floating_base)
+        tree = cls(root, floating_base, root_inertia=root_inertia)
         segs = list(tree._segments)
         parents = list(tree._parents)
         index = dict(tree._index)
@@ -95,7 +120,7 @@ class Tree(_names.JointSet):
             index.setdefault(seg.name, len(segs))
             segs.append(seg)
             parents.append(p)
-        return cls(root, floating_base, _segments=tuple(segs), _parents=tuple(parents))
+        return cls(root, floating_base, root_inertia=root_inertia, _segments=tuple(segs), _parents=tuple(parents))
 
     def _parent_index(self, parent: str) -> int:
         if not self._floating and parent == self._root:
@@ -109,7 +134,13 @@ class Tree(_names.JointSet):
         if not isinstance(segment, Segment):
             raise ModelError(f"add_segment takes a Segment, got {type(segment).__name__}")
         p = self._parent_index(parent)
-        return Tree(self._root, self._floating, _segments=self._segments + (segment,), _parents=self._parents + (p,))
+        return Tree(
+            self._root,
+            self._floating,
+            root_inertia=self._root_inertia,
+            _segments=self._segments + (segment,),
+            _parents=self._parents + (p,),
+        )
 
     def add_chain(self, chain: Chain | Iterable[Segment], parent: str) -> Tree:
         """A new tree with the segments of ``chain`` hung in series under ``parent``."""
@@ -117,7 +148,13 @@ class Tree(_names.JointSet):
         p = self._parent_index(parent)
         n0 = len(self._segments)
         parents = tuple([p] + [n0 + k for k in range(len(segs) - 1)]) if segs else ()
-        return Tree(self._root, self._floating, _segments=self._segments + segs, _parents=self._parents + parents)
+        return Tree(
+            self._root,
+            self._floating,
+            root_inertia=self._root_inertia,
+            _segments=self._segments + segs,
+            _parents=self._parents + parents,
+        )
 
     # --- description ------------------------------------------------------------------
     @property
@@ -128,6 +165,11 @@ class Tree(_names.JointSet):
     @property
     def floating_base(self) -> bool:
         return self._floating
+
+    @property
+    def root_inertia(self) -> Inertia | None:
+        """The root body's inertia in the root frame, or None."""
+        return self._root_inertia
 
     @property
     def base_name(self) -> str:
@@ -179,6 +221,11 @@ class Tree(_names.JointSet):
         ``base`` to the deepest common ancestor (those segments reversed, so
         their joints turn the other way) and descends to ``tip``. The chain's
         base frame is the frame of segment ``base``.
+
+        Masses: each segment of the chain carries the body its joint moves: a descending segment
+        its own, a climbing (reversed) one its parent's, whose frame is that segment's tip. The
+        body of ``base`` (fixed to the chain's base frame) is in no segment, so a chain's
+        ``mass`` is that of the bodies its joints carry.
         """
         base = self.base_name if base is None else base
         up_tip = self._path_up(tip)
@@ -189,7 +236,9 @@ class Tree(_names.JointSet):
         segs = []
         for k in climb:
             p = self._parents[k]
-            segs.append(self._segments[k].reversed(self.base_name if p < 0 else self._segments[p].name))
+            body = self._segments[p].inertia if p >= 0 else (None if self._floating else self._root_inertia)
+            seg = self._segments[k].reversed(self.base_name if p < 0 else self._segments[p].name)
+            segs.append(seg.with_inertia(body) if body is not None else seg)
         segs.extend(self._segments[k] for k in descend)
         return Chain(segs, base_name=base)
 
@@ -208,6 +257,7 @@ class Tree(_names.JointSet):
             self.base_name,
             ModelKind.TREE,
             floating_base=self._floating,
+            base_inertia=None if self._floating else self._root_inertia,
         )
 
     @cached_property
@@ -246,3 +296,21 @@ class Tree(_names.JointSet):
         covers every tree joint; its errors are the worst tip's.
         """
         return evaluation().ik(self.model, targets, q0, **options)
+
+    # --- masses: the bodies' inertias (see the module docstring) --------------------------------
+    @property
+    def mass(self) -> float:
+        """The total mass of the tree's bodies, the root body included [kg]."""
+        return evaluation().mass(self.model)
+
+    def com(self, q) -> np.ndarray:
+        """Centre of mass of the whole tree in the base frame (``world`` with a floating base) [m].
+
+        ``q`` (..., nq) -> (..., 3); see :func:`icubkin.kinematics.com`.
+        """
+        return evaluation().com(self.model, q)
+
+    def com_jacobian(self, q) -> np.ndarray:
+        """d com / d q: ``q`` (..., nq) -> (..., 3, nq) [m per rad or m], base frame; see
+        :func:`icubkin.kinematics.com_jacobian`."""
+        return evaluation().com_jacobian(self.model, q)

@@ -27,6 +27,9 @@ class Evaluation(NamedTuple):
     bound: Callable[..., Any]
     ik: Callable[..., Any]
     ik_velocity: Callable[..., Any]
+    mass: Callable[..., Any]
+    com: Callable[..., Any]
+    com_jacobian: Callable[..., Any]
 
 
 _registered: list[Evaluation] = []
