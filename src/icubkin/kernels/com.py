@@ -120,6 +120,17 @@ def com_jacobian(ints, geo, inertia, q, c, J):
     return True
 
 
+@njit(cache=True)
+def com_jacobian_only(ints, geo, inertia, q, J):
+    """The CoM Jacobian into ``J`` (3, ncols) without returning the CoM (one argument fewer to unbox)."""
+    if not finite(q):
+        return False
+    S, C = row_trig(q)
+    W = np.empty((ints.shape[0], _NS))
+    com_into(ints, geo, inertia, q, S, C, W, np.empty(3), J)
+    return True
+
+
 @njit(cache=True, parallel=True)
 def com_batch(ints, geo, inertia, Q, c, J):
     """:func:`com_jacobian` over ``Q`` (B, n) into ``c`` (B, 3) and ``J`` (B, 3, ncols), in parallel.

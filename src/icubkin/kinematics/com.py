@@ -18,12 +18,16 @@ mass its joints carry). ``q`` (..., nq) in ``model.joint_names`` order [rad, m],
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any, NamedTuple
+
 import numpy as np
 
 from ..errors import ModelError
 from ..kernels.com import com as _com
 from ..kernels.com import com_batch as _com_batch
 from ..kernels.com import com_jacobian as _com_jac
+from ..kernels.com import com_jacobian_only as _com_jac_only
 from ..kernels.threads import launch
 from ..model.compiled import Model
 from .direct import Direct
@@ -34,7 +38,7 @@ __all__ = ["mass", "com", "com_jacobian"]
 _F64 = np.dtype(np.float64)
 _com_direct = Direct(_com)
 _com_jac_direct = Direct(_com_jac)
-_NO_COLUMNS = np.empty((3, 0))
+_com_jac_only_direct = Direct(_com_jac_only)
 
 
 def mass(model: Model) -> float:
@@ -56,9 +60,80 @@ def _arrays(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return hit
 
 
+class _Bound(NamedTuple):
+    com: Callable[[Any], np.ndarray]
+    com_jacobian: Callable[..., Any]
+
+
+def _bound(model: Model) -> _Bound:
+    """``(com(q), com_jacobian(q, with_com))`` bound to the folded model's arrays, cached on ``model``.
+
+    The closures hold the arrays and sizes in local cells, so the one-vector call (a C-contiguous
+    float64 ``q``) costs only the checks that make the direct kernel call safe; any other input goes
+    through the general path. Same results either way.
+    """
+    hit = model.cache.get("com_bound")
+    if hit is None:
+        hit = model.cache["com_bound"] = _bind(model)
+    return hit
+
+
+def _bind(model: Model) -> _Bound:
+    ki, kg, kin = _arrays(model)
+    names = model.joint_names
+    n = model.nq
+    vector, contiguous, jshape = (n,), (8,), (3, n)
+    empty, ndarray, f64 = np.empty, np.ndarray, _F64
+
+    def com_(q):
+        if q.__class__ is ndarray and q.dtype is f64 and q.shape == vector and q.strides == contiguous:
+            entry = _com_direct.entry
+            if entry is not None:
+                out = empty(3)
+                if entry(ki, kg, kin, q, out):
+                    return out
+                raise non_finite_error(q, names)
+        return _com_general(model, ki, kg, kin, q)
+
+    def com_jacobian_(q, with_com=False):
+        if q.__class__ is ndarray and q.dtype is f64 and q.shape == vector and q.strides == contiguous:
+            if not with_com:  # the control-loop call: the Jacobian alone
+                only = _com_jac_only_direct.entry
+                if only is not None:
+                    J = empty(jshape)
+                    if only(ki, kg, kin, q, J):
+                        return J
+                    raise non_finite_error(q, names)
+            entry = _com_jac_direct.entry
+            if entry is not None:
+                c = empty(3)
+                J = empty(jshape)
+                if entry(ki, kg, kin, q, c, J):
+                    return (J, c) if with_com else J
+                raise non_finite_error(q, names)
+        return _com_jacobian_general(model, ki, kg, kin, q, with_com)
+
+    return _Bound(com_, com_jacobian_)
+
+
 def com(model: Model, q) -> np.ndarray:
     """Centre of mass (..., 3) of the model's bodies in its base frame [m]; ``q`` (..., nq)."""
-    ki, kg, kin = _arrays(model)
+    hit = model.cache.get("com_bound")
+    return (hit or _bound(model)).com(q)
+
+
+def com_jacobian(model: Model, q, *, with_com: bool = False):
+    """Jacobian (..., 3, nq) of the centre of mass in the base frame: d com / d q.
+
+    Column j is the CoM's velocity [m/s] per unit velocity of joint j [rad/s or m/s], in the
+    model's base frame; zero for a joint that moves no mass. With ``with_com``, returns
+    ``(J, com)`` from the same pass.
+    """
+    hit = model.cache.get("com_bound")
+    return (hit or _bound(model)).com_jacobian(q, with_com)
+
+
+def _com_general(model: Model, ki, kg, kin, q) -> np.ndarray:
     names = model.joint_names
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1:
@@ -76,14 +151,7 @@ def com(model: Model, q) -> np.ndarray:
     return out.reshape(batch + (3,))
 
 
-def com_jacobian(model: Model, q, *, with_com: bool = False):
-    """Jacobian (..., 3, nq) of the centre of mass in the base frame: d com / d q.
-
-    Column j is the CoM's velocity [m/s] per unit velocity of joint j [rad/s or m/s], in the
-    model's base frame; zero for a joint that moves no mass. With ``with_com``, returns
-    ``(J, com)`` from the same pass.
-    """
-    ki, kg, kin = _arrays(model)
+def _com_jacobian_general(model: Model, ki, kg, kin, q, with_com: bool):
     names = model.joint_names
     n = model.nq
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
@@ -92,8 +160,13 @@ def com_jacobian(model: Model, q, *, with_com: bool = False):
             raise shape_error(a, names)
         c = np.empty(3)
         J = np.empty((3, n))
-        kernel = (_com_jac_direct.entry or _com_jac_direct) if a.strides[0] == 8 else _com_jac
-        if not kernel(ki, kg, kin, a, c, J):
+        if with_com:
+            kernel = (_com_jac_direct.entry or _com_jac_direct) if a.strides[0] == 8 else _com_jac
+            ok = kernel(ki, kg, kin, a, c, J)
+        else:
+            only = (_com_jac_only_direct.entry or _com_jac_only_direct) if a.strides[0] == 8 else _com_jac_only
+            ok = only(ki, kg, kin, a, J)
+        if not ok:
             raise non_finite_error(a, names)
         return (J, c) if with_com else J
     Q, batch = as_batch(a, names)

@@ -46,7 +46,7 @@ if TYPE_CHECKING:
     from .chain import Chain
     from .tree import Tree
 
-__all__ = ["StepCode", "ModelKind", "Model", "compile", "compile_segments", "fold_fixed"]
+__all__ = ["StepCode", "ModelKind", "Model", "compile", "compile_segments", "fold_fixed", "post_frame"]
 
 
 class StepCode(IntEnum):
@@ -200,15 +200,16 @@ class Model:
         return self.base_inertia is not None or any(s.inertia is not None for s in self.segments)
 
     def mass_model(self) -> Model:
-        """This model for the centre-of-mass kernels: its moving segments only, each carrying the
-        bodies of the fixed segments below it (parallel-axis theorem, :func:`fold_fixed_tree`).
-
-        Same ``q`` columns and base frame; fixed segments hung on the base join the base body. Built
-        once and cached.
+        """This model for the centre-of-mass kernels (:func:`icubkin.model.massmodel.mass_model`): its
+        moving segments only, each carrying the bodies of the fixed segments below it, in body frames
+        chosen for the cheapest kernel step. Same ``q`` columns, base frame, bodies and joint axes.
+        Built once and cached.
         """
         hit = self.cache.get("mass_model")
         if hit is None:
-            hit = self.cache["mass_model"] = fold_fixed_tree(self)
+            from .massmodel import mass_model  # it builds on compile_segments below
+
+            hit = self.cache["mass_model"] = mass_model(self)
         return hit
 
     # --- configurations -----------------------------------------------------------------------------
@@ -313,6 +314,11 @@ class Model:
         return f"Model({self.kind.value}, base {self.base_name!r}{tip}, {self.nsegments} segments, {self.nq} joints)"
 
 
+def post_frame(seg: Segment) -> np.ndarray:
+    """(4, 4) the *post* frame of ``seg``: its tip is ``Trans(origin) Motion(axis, q) Post`` (offset folded in)."""
+    return _post(seg)
+
+
 def _post(seg: Segment) -> np.ndarray:
     j = seg.joint
     if j.type == JointType.REVOLUTE:
@@ -399,73 +405,6 @@ def compile_segments(
     )
 
 
-def _added(a: Inertia | None, b: Inertia | None) -> Inertia | None:
-    if a is None:
-        return b
-    if b is None:
-        return a
-    return a + b
-
-
-def fold_fixed_tree(model: Model) -> Model:
-    """``model`` with every fixed segment folded into its nearest moving ancestor (or the base body).
-
-    A fixed segment's body, expressed in the ancestor's tip frame through the fixed frames between
-    them, is added to the ancestor's (parallel-axis theorem); a moving segment below fixed ones is
-    re-rooted (:meth:`Segment.transformed`) on that ancestor. The bodies and their poses at every
-    ``q`` are unchanged; only moving segments remain, in the same order, so the centre-of-mass
-    kernels take one step per joint (as pinocchio's URDF reader merges fixed links).
-    """
-    parents = model.kernel_ints[:, 0]
-    carrier: list[int] = []  # per segment: its nearest moving ancestor-or-self, -1 for the base
-    above: list[np.ndarray] = []  # per segment: its tip frame in its carrier's tip frame
-    attach: dict[int, int] = {}  # per moving segment: the moving segment (or -1) it now hangs on
-    moved: dict[int, Segment] = {}
-    bodies: dict[int, Inertia | None] = {}
-    base = model.base_inertia
-    for k, seg in enumerate(model.segments):
-        par = int(parents[k])
-        on = carrier[par] if par >= 0 else -1
-        lead = above[par] if par >= 0 else np.eye(4)  # the parent's tip frame in ``on``'s tip frame
-        if seg.joint.is_moving:
-            carrier.append(k)
-            above.append(np.eye(4))
-            attach[k] = on
-            bare = Segment(seg.name, seg.joint, seg.f_tip)  # its body is added once the fixed ones are in
-            moved[k] = bare if par < 0 or on == par else bare.transformed(lead)
-            bodies[k] = seg.inertia
-            continue
-        X = lead @ seg.f_tip
-        carrier.append(on)
-        above.append(X)
-        if seg.inertia is not None:
-            body = seg.inertia.transformed(X)
-            if on < 0:
-                base = _added(base, body)
-            else:
-                bodies[on] = _added(bodies[on], body)
-    keep = sorted(moved)
-    new_index = {k: i for i, k in enumerate(keep)}
-    segs, new_parents, cols = [], [], []
-    for k in keep:
-        on = attach[k]
-        segs.append(moved[k].with_inertia(bodies[k]))
-        new_parents.append(new_index[on] if on >= 0 else -1)
-        cols.append(int(model.kernel_ints[k, 2]))
-    return compile_segments(
-        segs,
-        new_parents,
-        cols,
-        model.joint_names,
-        model.lower,
-        model.upper,
-        model.base_name,
-        ModelKind.TREE,
-        floating_base=model.floating_base,
-        base_inertia=base,
-    )
-
-
 def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
     """A serial path with its fixed segments folded into their moving neighbours.
 
@@ -475,7 +414,7 @@ def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
     segments keep the moving segments' names; use it only where intermediate
     frames are not returned (tip FK, Jacobians, IK). A fixed segment's body joins the moving
     segment it folds into; bodies of fixed segments before the first moving joint are dropped
-    (paths serve tip kinematics; the centre of mass uses :func:`fold_fixed_tree`).
+    (paths serve tip kinematics; the centre of mass uses :meth:`Model.mass_model`).
     """
     out: list[Segment] = []
     lead = None
@@ -487,8 +426,9 @@ def fold_fixed(segments: Sequence[Segment]) -> list[Segment]:
             last = out[-1]
             # the tip frame moves to the fixed child's: both bodies are re-expressed there
             F = spatial.inverse(seg.f_tip)
-            mine = None if last.inertia is None else last.inertia.transformed(F)
-            out[-1] = Segment(last.name, last.joint, last.f_tip @ seg.f_tip, _added(mine, seg.inertia))
+            bodies = [b for b in (None if last.inertia is None else last.inertia.transformed(F), seg.inertia) if b]
+            body = bodies[0] + bodies[1] if len(bodies) == 2 else (bodies[0] if bodies else None)
+            out[-1] = Segment(last.name, last.joint, last.f_tip @ seg.f_tip, body)
         else:
             lead = seg.f_tip if lead is None else lead @ seg.f_tip
     if lead is not None:  # no moving joint after them: one fixed segment carries the lot
