@@ -67,6 +67,64 @@ def _time(cases: dict, repeats: int, target_s: float) -> dict:
     return {name: (min(r), statistics.median(r)) for name, r in runs.items()}
 
 
+def _speed(pin, report: dict, label: str, tree, ref, Q: np.ndarray, n_conf: int, repeats: int, target: float) -> None:
+    """Time the single and batched calls of one base kind; fill ``report`` and print."""
+    model = icubkin.compile(tree)
+    q = np.ascontiguousarray(Q[0])
+    qp = ref.q(q)
+    pm, pd = ref.model, ref.data
+    cases = {
+        "icubkin com": lambda: icubkin.com(model, q),
+        "pinocchio centerOfMass": lambda: pin.centerOfMass(pm, pd, qp),
+        "icubkin com_jacobian": lambda: icubkin.com_jacobian(model, q),
+        "pinocchio jacobianCenterOfMass": lambda: pin.jacobianCenterOfMass(pm, pd, qp),
+        "icubkin tree.com (view)": lambda: tree.com(q),
+        "icubkin tree.com_jacobian (view)": lambda: tree.com_jacobian(q),
+    }
+    single = _time(cases, repeats, target)
+    QP = [ref.q(row) for row in Q]
+
+    def pin_loop_com():
+        for x in QP:
+            pin.centerOfMass(pm, pd, x)
+
+    def pin_loop_jac():
+        for x in QP:
+            pin.jacobianCenterOfMass(pm, pd, x)
+
+    batch = _time(
+        {
+            "icubkin com": lambda: icubkin.com(model, Q),
+            "pinocchio centerOfMass loop": pin_loop_com,
+            "icubkin com_jacobian": lambda: icubkin.com_jacobian(model, Q),
+            "pinocchio jacobianCenterOfMass loop": pin_loop_jac,
+        },
+        max(3, repeats // 3),
+        target * 4,
+    )
+    report["single_us"][label] = {k: [v[0] * 1e6, v[1] * 1e6] for k, v in single.items()}
+    report["batch_us_per_q"][label] = {k: [v[0] * 1e6 / n_conf, v[1] * 1e6 / n_conf] for k, v in batch.items()}
+    r = {
+        "com single": single["icubkin com"][0] / single["pinocchio centerOfMass"][0],
+        "com_jacobian single": single["icubkin com_jacobian"][0] / single["pinocchio jacobianCenterOfMass"][0],
+        "com view single": single["icubkin tree.com (view)"][0] / single["pinocchio centerOfMass"][0],
+        "com_jacobian view single": single["icubkin tree.com_jacobian (view)"][0]
+        / single["pinocchio jacobianCenterOfMass"][0],
+        "com batch": batch["icubkin com"][0] / batch["pinocchio centerOfMass loop"][0],
+        "com_jacobian batch": batch["icubkin com_jacobian"][0] / batch["pinocchio jacobianCenterOfMass loop"][0],
+    }
+    report["ratios"][label] = r
+    print(f"\n{label} base, single configuration [us per call]     min     median")
+    for k, (lo, med) in single.items():
+        print(f"  {k:36s} {lo * 1e6:8.3f} {med * 1e6:8.3f}")
+    print(f"{label} base, batch of {n_conf} [us per configuration]")
+    for k, (lo, med) in batch.items():
+        print(f"  {k:36s} {lo * 1e6 / n_conf:8.3f} {med * 1e6 / n_conf:8.3f}")
+    print(f"{label} base, ratios icubkin / pinocchio (min times; goal <= 1.0 single):")
+    for k, v in r.items():
+        print(f"  {k:28s} {v:6.3f}x")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="200 configurations, 5 repeats")
@@ -81,7 +139,7 @@ def main(argv=None) -> int:
 
     path = str(icub_urdf_file())
     report: dict = {
-        "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "machine": {"python": platform.python_version(), "cpus": os.cpu_count(), "pinocchio": pin.__version__},
         "model": "iCubGazeboV2_5",
         "configurations": n_conf,
@@ -107,62 +165,7 @@ def main(argv=None) -> int:
         trees[floating] = (tree, ref, Q)
 
     for floating in (False, True):
-        tree, ref, Q = trees[floating]
-        label = "floating" if floating else "fixed"
-        model = icubkin.compile(tree)
-        q = np.ascontiguousarray(Q[0])
-        qp = ref.q(q)
-        pm, pd = ref.model, ref.data
-        cases = {
-            "icubkin com": lambda: icubkin.com(model, q),
-            "pinocchio centerOfMass": lambda: pin.centerOfMass(pm, pd, qp),
-            "icubkin com_jacobian": lambda: icubkin.com_jacobian(model, q),
-            "pinocchio jacobianCenterOfMass": lambda: pin.jacobianCenterOfMass(pm, pd, qp),
-            "icubkin tree.com (view)": lambda: tree.com(q),
-            "icubkin tree.com_jacobian (view)": lambda: tree.com_jacobian(q),
-        }
-        single = _time(cases, repeats, target)
-        QP = [ref.q(row) for row in Q]
-
-        def pin_loop_com():
-            for x in QP:
-                pin.centerOfMass(pm, pd, x)
-
-        def pin_loop_jac():
-            for x in QP:
-                pin.jacobianCenterOfMass(pm, pd, x)
-
-        batch = _time(
-            {
-                "icubkin com": lambda: icubkin.com(model, Q),
-                "pinocchio centerOfMass loop": pin_loop_com,
-                "icubkin com_jacobian": lambda: icubkin.com_jacobian(model, Q),
-                "pinocchio jacobianCenterOfMass loop": pin_loop_jac,
-            },
-            max(3, repeats // 3),
-            target * 4,
-        )
-        report["single_us"][label] = {k: [v[0] * 1e6, v[1] * 1e6] for k, v in single.items()}
-        report["batch_us_per_q"][label] = {k: [v[0] * 1e6 / n_conf, v[1] * 1e6 / n_conf] for k, v in batch.items()}
-        r = {
-            "com single": single["icubkin com"][0] / single["pinocchio centerOfMass"][0],
-            "com_jacobian single": single["icubkin com_jacobian"][0] / single["pinocchio jacobianCenterOfMass"][0],
-            "com view single": single["icubkin tree.com (view)"][0] / single["pinocchio centerOfMass"][0],
-            "com_jacobian view single": single["icubkin tree.com_jacobian (view)"][0]
-            / single["pinocchio jacobianCenterOfMass"][0],
-            "com batch": batch["icubkin com"][0] / batch["pinocchio centerOfMass loop"][0],
-            "com_jacobian batch": batch["icubkin com_jacobian"][0] / batch["pinocchio jacobianCenterOfMass loop"][0],
-        }
-        report["ratios"][label] = r
-        print(f"\n{label} base, single configuration [us per call]     min     median")
-        for k, (lo, med) in single.items():
-            print(f"  {k:36s} {lo * 1e6:8.3f} {med * 1e6:8.3f}")
-        print(f"{label} base, batch of {n_conf} [us per configuration]")
-        for k, (lo, med) in batch.items():
-            print(f"  {k:36s} {lo * 1e6 / n_conf:8.3f} {med * 1e6 / n_conf:8.3f}")
-        print(f"{label} base, ratios icubkin / pinocchio (min times; goal <= 1.0 single):")
-        for k, v in r.items():
-            print(f"  {k:28s} {v:6.3f}x")
+        _speed(pin, report, "floating" if floating else "fixed", *trees[floating], n_conf, repeats, target)
     report["agreement_ok"] = bool(ok)
     if not args.no_write:
         out = Path(args.results_dir)

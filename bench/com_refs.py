@@ -55,7 +55,9 @@ class PinCom:
 
         self.pin = pin
         self.floating = floating_base
-        self.model = pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()) if floating_base else pin.buildModelFromUrdf(urdf)
+        self.model = (
+            pin.buildModelFromUrdf(urdf, pin.JointModelFreeFlyer()) if floating_base else pin.buildModelFromUrdf(urdf)
+        )
         self.data = self.model.createData()
         cols = {n: i for i, n in enumerate(joint_names)}
         self.nq = len(joint_names)

@@ -51,7 +51,7 @@ from __future__ import annotations
 import heapq
 import math
 import os
-import re
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,11 +60,21 @@ import numpy as np
 
 from ..errors import ModelError, UrdfError, did_you_mean
 from ..model.coupling import CoupledTree, Coupling
-from ..model.inertia import Inertia
+from ..model.inertia import InertiaWarning
 from ..model.joint import Joint
 from ..model.segment import Segment
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
 from .urdf_types import AXIS_SUFFIX, UrdfModel, matrix_rpy
+from .urdf_values import Geometry
+from .urdf_values import attr_number as _attr_number
+from .urdf_values import geometry as _geometry
+from .urdf_values import inertial as _inertial
+from .urdf_values import numbers as _numbers
+from .urdf_values import origin as _origin
+from .urdf_values import rpy_matrix as _rpy_matrix  # noqa: F401  (kept importable from here)
+from .urdf_values import tag as _tag
+
+_matrix_rpy = matrix_rpy
 
 __all__ = [
     "UrdfError",
@@ -86,31 +96,12 @@ MAX_BYTES = 10 * 1024 * 1024
 MAX_LINKS = 20_000
 #: Suffix of the extra link the exporter writes where a joint axis misses the segment's frame.
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_NONFINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
 _XACRO_NS = "{http://www.ros.org/wiki/xacro}"
 
 
 # ----------------------------------------------------------------------------------------------
 # reading
 # ----------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Geometry:
-    """One ``<visual>`` or ``<collision>`` shape of a link (read with ``geometry=True``).
-
-    ``kind``: box, cylinder, sphere, capsule or mesh; ``size``: (x, y, z) for a box,
-    (radius, length) for a cylinder or capsule, (radius,) for a sphere, the scale for
-    a mesh; ``origin``: 4x4 in the link frame; ``filename``: a mesh's URI.
-    """
-
-    role: str
-    kind: str
-    size: tuple[float, ...]
-    origin: np.ndarray
-    filename: str | None = None
-    name: str | None = None
-
-
 def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
     """The bytes of ``source`` (path, XML text, or bytes) and a label for messages."""
     if isinstance(source, (bytes, bytearray, memoryview)):
@@ -172,103 +163,6 @@ def _parse_xml(data: bytes, where: str):
         raise UrdfError(f"{where}: not well-formed XML: {exc}") from None
 
 
-def _tag(el) -> str:
-    t = el.tag if isinstance(el.tag, str) else ""
-    return t.rsplit("}", 1)[-1]
-
-
-def _numbers(text, n: int, what: str) -> tuple[float, ...]:
-    parts = str(text).split()
-    if len(parts) != n:
-        raise UrdfError(f"{what}: expected {n} number{'s' if n > 1 else ''}, got {text!r}")
-    out = []
-    for p in parts:
-        if _NONFINITE.fullmatch(p):
-            raise UrdfError(f"{what}: {text!r} holds NaN or infinity")
-        if not _NUMBER.fullmatch(p):
-            raise UrdfError(f"{what}: {p!r} is not a number (in {text!r})")
-        v = float(p)
-        if not math.isfinite(v):
-            raise UrdfError(f"{what}: {p!r} overflows a double")
-        out.append(v)
-    return tuple(out)
-
-
-def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
-    """``Rz(y) Ry(p) Rx(r)``: URDF's fixed-axis roll, pitch, yaw."""
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-_matrix_rpy = matrix_rpy
-
-
-def _origin(el, what: str) -> np.ndarray:
-    T = np.eye(4)
-    o = el.find("origin") if el is not None else None
-    if o is None:
-        return T
-    xyz = _numbers(o.get("xyz", "0 0 0"), 3, f"{what}: <origin xyz>")
-    rpy = _numbers(o.get("rpy", "0 0 0"), 3, f"{what}: <origin rpy>")
-    T[:3, :3] = _rpy_matrix(*rpy)
-    T[:3, 3] = xyz
-    return T
-
-
-def _attr_number(el, key: str, default: float, what: str) -> float:
-    v = el.get(key)
-    return default if v is None else _numbers(v, 1, f"{what}: {key}")[0]
-
-
-def _geometry(link_el, lname: str) -> list[Geometry]:
-    out = []
-    for role in ("visual", "collision"):
-        for k, v in enumerate(link_el.findall(role)):
-            what = f"link {lname!r}: <{role}> {k}"
-            g = v.find("geometry")
-            if g is None or len(g) == 0:
-                raise UrdfError(f"{what} has no <geometry>")
-            shape = g[0]
-            kind = _tag(shape)
-            filename = None
-            if kind == "box":
-                size = _numbers(shape.get("size", ""), 3, f"{what}: box size")
-            elif kind in ("cylinder", "capsule"):
-                size = (_attr_number(shape, "radius", 0.0, what), _attr_number(shape, "length", 0.0, what))
-            elif kind == "sphere":
-                size = (_attr_number(shape, "radius", 0.0, what),)
-            elif kind == "mesh":
-                filename = shape.get("filename")
-                size = _numbers(shape.get("scale", "1 1 1"), 3, f"{what}: mesh scale")
-            else:
-                raise UrdfError(f"{what}: unknown geometry <{kind}>")
-            out.append(Geometry(role, kind, size, _origin(v, what), filename, v.get("name")))
-    return out
-
-
-def _inertial(link_el, lname: str, where: str) -> Inertia | None:
-    """The link's ``<inertial>`` as an :class:`Inertia` in the link frame, or None when it has none."""
-    el = link_el.find("inertial")
-    if el is None:
-        return None
-    what = f"link {lname!r}: <inertial>"
-    m_el = el.find("mass")
-    mass = 0.0 if m_el is None else _attr_number(m_el, "value", 0.0, what + " <mass>")
-    i_el = el.find("inertia")
-    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-    moments = [0.0] * 6 if i_el is None else [_attr_number(i_el, k, 0.0, what + " <inertia>") for k in keys]
-    try:
-        return Inertia.from_urdf(mass, _origin(el, what), moments, what=f"{where}: {what}")
-    except ModelError as exc:
-        raise UrdfError(str(exc)) from None
-
-
 @dataclass
 class _J:
     name: str
@@ -290,6 +184,7 @@ def read_urdf(
     max_bytes: int = MAX_BYTES,
     merge_axis_links: bool = True,
     floating_base: bool = False,
+    strict_inertia: bool = False,
 ) -> UrdfModel:
     """Read a URDF into a tree, its mimic coupling and (optionally) its geometry.
 
@@ -302,6 +197,11 @@ def read_urdf(
         merge_axis_links: fold the ``<segment>__axis`` links that :func:`save_urdf` writes.
         floating_base: hang the root link on a ``world`` frame by the tree's six floating-base
             joints (``base_x .. base_roll``, leading ``q``), for a file without a floating joint.
+        strict_inertia: refuse an ``<inertial>`` tensor that no rigid body has (not positive
+            semi-definite, or breaking a triangle inequality). By default such tensors are kept as
+            written, as pinocchio does (many published URDFs hold some), with one
+            :class:`~icubkin.model.inertia.InertiaWarning` naming them. A negative or non-finite
+            mass is always refused.
 
     Raises:
         UrdfError: malformed, hostile or too large input, bad numbers, or links that do not form one tree.
@@ -445,6 +345,7 @@ def read_urdf(
     # --- segments ------------------------------------------------------------------------
     segs: list[Segment] = []
     parents: list[str] = []
+    odd: list[str] = []  # inertias no rigid body has, kept as written
     for j in order:
         R, p = j.origin[:3, :3], j.origin[:3, 3]
         try:
@@ -458,13 +359,21 @@ def read_urdf(
             seg = Segment(j.child, joint, j.origin)
         except ModelError as exc:
             raise UrdfError(f"{where}: joint {j.name!r}: {exc}") from None
-        segs.append(seg.with_inertia(_inertial(links[j.child], j.child, where)))
+        segs.append(seg.with_inertia(_inertial(links[j.child], j.child, where, strict_inertia, odd)))
         parents.append(j.parent)
 
     if merge_axis_links:
         segs, parents = _merge_axis_links(segs, parents, children)
 
-    root_inertia = _inertial(links[tree_root], tree_root, where)
+    root_inertia = _inertial(links[tree_root], tree_root, where, strict_inertia, odd)
+    if odd:
+        shown = "; ".join(odd[:3]) + (f"; and {len(odd) - 3} more" if len(odd) > 3 else "")
+        warnings.warn(
+            f"{where}: {len(odd)} <inertial> tensor(s) that no rigid body has, kept as written "
+            f"(read_urdf(..., strict_inertia=True) refuses them): {shown}",
+            InertiaWarning,
+            stacklevel=2,
+        )
     tree = _make_tree(tree_root, bool(floating) or floating_base, segs, parents, where, root_inertia)
     coupling = Coupling.identity(tree)
     if mimic and mimics:
@@ -535,9 +444,11 @@ def _make_tree(
     return Tree.from_segments(zip(segs, parents), root, floating, root_inertia=root_inertia)
 
 
-def load_urdf(source, *, max_bytes: int = MAX_BYTES, floating_base: bool = False) -> Tree:
+def load_urdf(source, *, max_bytes: int = MAX_BYTES, floating_base: bool = False, strict_inertia: bool = False) -> Tree:
     """The kinematic tree of a URDF (see :func:`read_urdf`; mimic joints are ordinary joints here)."""
-    return read_urdf(source, mimic=False, max_bytes=max_bytes, floating_base=floating_base).tree
+    return read_urdf(
+        source, mimic=False, max_bytes=max_bytes, floating_base=floating_base, strict_inertia=strict_inertia
+    ).tree
 
 
 # the writer lives in its own module (it does not import this one); its names are re-exported here

@@ -2,8 +2,10 @@
 
 See :mod:`icubkin.io.urdf` for the conventions; what is written: limits, simple geometry (a
 sphere at each link frame, a cylinder from it to each child joint, a box on end links; visual
-and collision alike) and inertials *estimated* from that geometry at the density of water,
-flagged as estimates in an XML comment; an extra ``<segment>__axis`` link where a joint's axis
+and collision alike), each segment's :class:`~icubkin.model.inertia.Inertia` as its link's
+``<inertial>`` (the root link's from ``tree.root_inertia``), and, for links without one,
+inertials *estimated* from that geometry at the density of water, flagged as estimates in an XML
+comment that names them; an extra ``<segment>__axis`` link where a joint's axis
 misses its segment's frame (read back by :func:`icubkin.io.urdf.read_urdf`).
 """
 
@@ -16,6 +18,7 @@ import numpy as np
 
 from ..errors import UrdfError
 from ..model.coupling import CoupledTree, Coupling
+from ..model.inertia import Inertia
 from ..model.joint import JointType
 from ..model.segment import Segment
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
@@ -83,6 +86,16 @@ def _shapes_inertia(shapes, density: float):
         d = c - com
         I += Ic + m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
     return M, com, I
+
+
+def _inertial_xml(m: float, com, inertia: np.ndarray) -> str:
+    """An ``<inertial>`` whose frame is the CoM with the link frame's axes."""
+    return (
+        f'    <inertial>\n      <origin xyz="{" ".join(_f(v) for v in com)}" rpy="0 0 0"/>\n'
+        f'      <mass value="{_f(m)}"/>\n'
+        f'      <inertia ixx="{_f(inertia[0, 0])}" ixy="{_f(inertia[0, 1])}" ixz="{_f(inertia[0, 2])}" '
+        f'iyy="{_f(inertia[1, 1])}" iyz="{_f(inertia[1, 2])}" izz="{_f(inertia[2, 2])}"/>\n    </inertial>'
+    )
 
 
 def _exported_segments(tree: Tree) -> list[Segment]:
@@ -207,9 +220,18 @@ def urdf_string(
         bone_radius = min(0.03, max(0.002, 0.1 * float(np.median(bones)))) if bones else 0.01
     r = float(bone_radius)
 
+    bodies: dict[str, Inertia] = {s.name: s.inertia for s in segs if s.inertia is not None}
+    if tree.root_inertia is not None:
+        bodies[root] = tree.root_inertia
+    estimated: list[str] = []
+
     def link_xml(lname: str, with_inertial: bool) -> str:
+        body_of = bodies.get(lname)
         if not geometry:
-            return f"  <link name={_esc(lname)}/>"
+            if body_of is None:
+                return f"  <link name={_esc(lname)}/>"
+            inertial = _inertial_xml(body_of.mass, body_of.com, body_of.rotational)
+            return f"  <link name={_esc(lname)}>\n{inertial}\n  </link>"
         shapes: list[tuple[str, tuple[float, ...], np.ndarray]] = [("sphere", (r,), np.eye(4))]
         for v in child_origins.get(lname, []):
             L = float(np.linalg.norm(v))
@@ -228,17 +250,17 @@ def urdf_string(
                     g = f'<box size="{" ".join(_f(v) for v in size)}"/>'
                 mat = '\n      <material name="icubkin_grey"/>' if role == "visual" else ""
                 body.append(f"    <{role}>\n      {_origin_xml(T)}\n      <geometry>{g}</geometry>{mat}\n    </{role}>")
-        if with_inertial:
+        if body_of is not None:  # the model's own inertia
+            body.insert(0, _inertial_xml(body_of.mass, body_of.com, body_of.rotational))
+        elif with_inertial:
             m, com, I = _shapes_inertia(shapes, density)
-            body.insert(
-                0,
-                f'    <inertial>\n      <origin xyz="{" ".join(_f(v) for v in com)}" rpy="0 0 0"/>\n'
-                f'      <mass value="{_f(m)}"/>\n'
-                f'      <inertia ixx="{_f(I[0, 0])}" ixy="{_f(I[0, 1])}" ixz="{_f(I[0, 2])}" '
-                f'iyy="{_f(I[1, 1])}" iyz="{_f(I[1, 2])}" izz="{_f(I[2, 2])}"/>\n    </inertial>',
-            )
+            body.insert(0, _inertial_xml(m, com, I))
+            estimated.append(lname)
         return f"  <link name={_esc(lname)}>\n" + "\n".join(body) + "\n  </link>"
 
+    links_xml = [link_xml(root, with_inertial=tree.floating_base)]
+    for s in segs:
+        links_xml.append(link_xml(s.name, with_inertial=True))
     out = [
         '<?xml version="1.0"?>',
         "<!-- Written by icubkin (kinematics). Joint origins, axes and limits are the model's. -->",
@@ -246,8 +268,15 @@ def urdf_string(
     if geometry:
         out.append(
             f"<!-- Geometry is schematic (spheres at link frames, cylinders of radius {r:.4g} m to the child "
-            f"joints, boxes on end links). INERTIALS ARE ESTIMATES: uniform density {density:g} kg/m^3 over "
-            f"those shapes, not the robot's masses. -->"
+            f"joints, boxes on end links). -->"
+        )
+    if bodies:
+        out.append(f"<!-- Inertials of {len(bodies)} links are the model's own masses and inertias. -->")
+    if estimated:
+        shown = ", ".join(estimated[:8]) + (", ..." if len(estimated) > 8 else "")
+        out.append(
+            f"<!-- INERTIALS ARE ESTIMATES for {len(estimated)} links ({shown}): uniform density {density:g} "
+            f"kg/m^3 over the schematic shapes, not the robot's masses. -->"
         )
     out.append(
         f"<!-- <limit> effort and velocity are placeholders ({effort:g}, {velocity:g}): icubkin models no dynamics. -->"
@@ -284,16 +313,16 @@ def urdf_string(
             f'  <joint name={_esc(fname)} type="floating">\n    <parent link={_esc(world)}/>\n'
             f"    <child link={_esc(root)}/>\n  </joint>"
         )
-    out.append(link_xml(root, with_inertial=tree.floating_base))
+    out.append(links_xml[0])
     joint_iter = iter(joints_xml)
-    for s in segs:
+    for s, lxml in zip(segs, links_xml[1:]):
         if s.name + AXIS_SUFFIX in extra_links:
             out.append(f"  <link name={_esc(s.name + AXIS_SUFFIX)}/>")
             out.append(next(joint_iter))
             out.append(next(joint_iter))
         else:
             out.append(next(joint_iter))
-        out.append(link_xml(s.name, with_inertial=True))
+        out.append(lxml)
     out.append("</robot>\n")
     return "\n".join(out)
 
@@ -304,7 +333,8 @@ def save_urdf(model, path, **options) -> str:
     Options (keywords): ``name`` (robot name), ``geometry`` (default True),
     ``coupling`` (mimic rows where expressible; others are noted in a comment),
     ``bone_radius`` [m] (default: a tenth of the median bone), ``density`` [kg/m^3]
-    for the estimated inertials, ``effort``/``velocity`` placeholders of ``<limit>``.
+    for the estimated inertials of links whose segment has no inertia, ``effort``/``velocity``
+    placeholders of ``<limit>``.
     Unlimited revolute joints are written as continuous; an unlimited prismatic
     joint (or one unlimited side of a revolute joint) raises :class:`UrdfError`.
     """

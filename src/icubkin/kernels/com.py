@@ -21,7 +21,7 @@ from numba import njit, prange
 from ._step import FIXED, PRISMATIC, step
 from .fk import batch_trig, finite, joint_trig, row_trig
 
-# scratch layout per segment: frame (12: three rows of the 4x4), subtree mass, first moment (3), joint origin (3), axis (3)
+# scratch per segment: frame (12: three rows of the 4x4), subtree mass, first moment (3), joint origin (3), axis (3)
 _NS = 22
 
 

@@ -22,12 +22,16 @@ import numpy as np
 
 from ..errors import ModelError
 
-__all__ = ["Inertia", "RigidBodyInertia", "TOLERANCE", "ABS_TOLERANCE"]
+__all__ = ["Inertia", "RigidBodyInertia", "InertiaWarning", "TOLERANCE", "ABS_TOLERANCE"]
 
 #: relative tolerance of the symmetry, positivity and triangle checks (a fraction of the trace)
 TOLERANCE = 1e-6
 #: absolute tolerance added to it [kg m^2] (e.g. a point mass written with an ixz of 1e-20)
 ABS_TOLERANCE = 1e-12
+
+
+class InertiaWarning(UserWarning):
+    """A model file holds an inertia no rigid body has (kept as written; see ``Inertia(check=False)``)."""
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -44,6 +48,10 @@ class Inertia:
         rotational: (3, 3) inertia about the centre of mass, axes of the body's frame [kg m^2];
             zero by default (a point mass).
         what: a name for error messages (the segment or link).
+        check: refuse a tensor that is not positive semi-definite or breaks the triangle
+            inequalities (True by default). ``check=False`` keeps such a tensor (many published URDFs
+            hold one; pinocchio keeps them too): :meth:`problem` then says what is wrong. The mass,
+            centre of mass and symmetry are always checked.
 
     Raises:
         ModelError: a negative or non-finite mass, a non-finite or malformed centre of mass, or a
@@ -55,7 +63,7 @@ class Inertia:
     com: np.ndarray
     rotational: np.ndarray
 
-    def __init__(self, mass: float, com=None, rotational=None, *, what: str = "inertia"):
+    def __init__(self, mass: float, com=None, rotational=None, *, what: str = "inertia", check: bool = True):
         try:
             m = float(mass)
         except (TypeError, ValueError):
@@ -68,21 +76,32 @@ class Inertia:
         inertia = np.zeros((3, 3)) if rotational is None else np.array(rotational, dtype=np.float64)
         if inertia.shape != (3, 3) or not np.all(np.isfinite(inertia)):
             raise ModelError(f"{what}: the rotational inertia must be a finite 3x3 matrix [kg m^2], got {rotational!r}")
-        inertia = _checked_tensor(inertia, what)
+        inertia = _symmetric(inertia, what)
+        if check:
+            problem = _tensor_problem(inertia, what)
+            if problem:
+                raise ModelError(problem)
         object.__setattr__(self, "mass", m)
         object.__setattr__(self, "com", _readonly(c))
         object.__setattr__(self, "rotational", _readonly(inertia))
 
     @classmethod
-    def from_urdf(cls, mass: float, origin: np.ndarray, moments, *, what: str = "inertial") -> Inertia:
+    def from_urdf(
+        cls, mass: float, origin: np.ndarray, moments, *, what: str = "inertial", check: bool = True
+    ) -> Inertia:
         """A URDF ``<inertial>``: ``origin`` (4, 4) is the inertial frame in the link frame, ``moments``
         ``(ixx, ixy, ixz, iyy, iyz, izz)`` the tensor about the CoM in the inertial frame's axes."""
         ixx, ixy, ixz, iyy, iyz, izz = (float(v) for v in moments)
         inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
         # validate in the inertial frame (where the file states it), then rotate into the link frame
-        local = cls(mass, None, inertia, what=what)
+        local = cls(mass, None, inertia, what=what, check=check)
         R = origin[:3, :3]
-        return cls(mass, origin[:3, 3], R @ local.rotational @ R.T, what=what)
+        return cls(mass, origin[:3, 3], R @ local.rotational @ R.T, what=what, check=False)
+
+    def problem(self, what: str = "inertia") -> str | None:
+        """Why the tensor is not a rigid body's (not positive semi-definite, or a triangle inequality
+        broken beyond the tolerance), or None when it is."""
+        return _tensor_problem(self.rotational, what)
 
     @classmethod
     def zero(cls) -> Inertia:
@@ -132,7 +151,7 @@ class Inertia:
         """The same body expressed in frame A, given ``T`` (4, 4): this frame's pose in A."""
         T = np.asarray(T, dtype=np.float64)
         R, p = T[:3, :3], T[:3, 3]
-        return Inertia(self.mass, R @ self.com + p, R @ self.rotational @ R.T)
+        return Inertia(self.mass, R @ self.com + p, R @ self.rotational @ R.T, check=False)
 
     def __add__(self, other: Inertia) -> Inertia:
         """Two bodies expressed in the same frame as one rigid body (parallel-axis theorem)."""
@@ -140,35 +159,43 @@ class Inertia:
             return NotImplemented
         m = self.mass + other.mass
         if m == 0.0:
-            return Inertia(0.0, None, self.rotational + other.rotational)
+            return Inertia(0.0, None, self.rotational + other.rotational, check=False)
         c = (self.first_moment + other.first_moment) / m
         total = np.zeros((3, 3))
         for body in (self, other):
             d = body.com - c
             total += body.rotational + body.mass * (float(d @ d) * np.eye(3) - np.outer(d, d))
-        return Inertia(m, c, total)
+        return Inertia(m, c, total, check=False)
 
 
-def _checked_tensor(inertia: np.ndarray, what: str) -> np.ndarray:
-    """The symmetrised tensor, after the symmetry, positivity and triangle checks."""
-    tol = TOLERANCE * float(np.trace(np.abs(inertia))) + ABS_TOLERANCE
+def _tolerance(inertia: np.ndarray) -> float:
+    return TOLERANCE * float(np.trace(np.abs(inertia))) + ABS_TOLERANCE
+
+
+def _symmetric(inertia: np.ndarray, what: str) -> np.ndarray:
+    """The symmetrised tensor, after the symmetry check."""
     asym = float(np.max(np.abs(inertia - inertia.T)))
-    if asym > tol:
+    if asym > _tolerance(inertia):
         raise ModelError(f"{what}: the rotational inertia is not symmetric (off by {asym:.3g} kg m^2)")
-    sym = 0.5 * (inertia + inertia.T)
+    return 0.5 * (inertia + inertia.T)
+
+
+def _tensor_problem(sym: np.ndarray, what: str) -> str | None:
+    """The positivity and triangle checks of a symmetric tensor: a message, or None when it passes."""
+    tol = _tolerance(sym)
     moments = np.linalg.eigvalsh(sym)
     if moments[0] < -tol:
-        raise ModelError(
+        return (
             f"{what}: the rotational inertia is not positive semi-definite "
             f"(principal moments {np.round(moments, 12).tolist()} kg m^2)"
         )
     a, b, c = moments  # ascending: the binding inequality is a + b >= c
     if a + b < c - tol:
-        raise ModelError(
+        return (
             f"{what}: the principal moments {np.round(moments, 12).tolist()} kg m^2 violate the triangle "
             f"inequality ({a:.6g} + {b:.6g} < {c:.6g}); no rigid body has this inertia"
         )
-    return sym
+    return None
 
 
 #: KDL's name for the same thing
