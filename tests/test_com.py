@@ -222,3 +222,45 @@ def test_models_with_inertias_pickle_and_keep_their_masses():
     np.testing.assert_array_equal(back.com(q), tree.com(q))
     model = pickle.loads(pickle.dumps(icubkin.compile(tree)))
     np.testing.assert_array_equal(icubkin.com(model, q), tree.com(q))
+
+
+# --- masses for the DH models, from the matching official URDF ------------------------------------
+def test_the_dh_models_take_the_matching_urdfs_masses():
+    from icubkin.robots.icub import build_ikin, ikin_tree
+    from icubkin.robots.icub.masses import MATCHING, transfer_masses, with_official_masses
+
+    u = icubkin.icub_urdf(MATCHING["v2.5"])
+    t = transfer_masses(ikin_tree("v2.5"), u)
+    assert t.tree.mass == pytest.approx(u.mass, abs=1e-12)
+    assert t.unmapped == {} and set(t.massless) == {"eyes_tilt", "l_eye_pan", "r_eye_pan"}
+    assert len(t.mapped) == u.nq
+    # at q = 0 the CoM is the URDF's (in the iCub root frame, which is the URDF's root_link here)
+    np.testing.assert_allclose(t.tree.com(np.zeros(t.tree.nq)), u.com(np.zeros(u.nq)), rtol=0, atol=1e-12)
+    # elsewhere each body follows its DH segment: the CoM stays within the kinematics' centimetre
+    rng = np.random.default_rng(3)
+    cols = [t.tree.joint_names.index(n) for n in u.joint_names]
+    for _ in range(20):
+        qu = rng.uniform(np.maximum(u.lower, -3), np.minimum(u.upper, 3))
+        qd = np.zeros(t.tree.nq)
+        qd[cols] = qu
+        assert np.linalg.norm(t.tree.com(qd) - u.com(qu)) < 0.005
+    # the seed's model and a coupled iKin tree; a floating base keeps the root body on the root segment
+    seed = with_official_masses(icubkin.icub(), "seed")
+    assert seed.mass == pytest.approx(icubkin.icub_urdf("iCubLisboa01").mass, abs=1e-12)
+    coupled = with_official_masses(build_ikin("v2"), "v2")
+    assert coupled.tree.mass == pytest.approx(icubkin.icub_urdf("iCubGenova03").mass, abs=1e-12)
+    floating = transfer_masses(ikin_tree("v2.5", floating_base=True), u).tree
+    assert floating.mass == pytest.approx(u.mass, abs=1e-12)
+    q = np.zeros(floating.nq)
+    q[:3] = (0.1, 0.2, 0.3)
+    np.testing.assert_allclose(floating.com(q), u.com(np.zeros(u.nq)) + q[:3], rtol=0, atol=1e-12)
+    with pytest.raises(ModelError, match="no official URDF matches"):
+        with_official_masses(icubkin.icub(), "v9")
+
+
+def test_docs_inertia_tables_are_fresh():
+    path = Path(__file__).resolve().parents[1] / "docs" / "tools" / "inertia_table.py"
+    spec = importlib.util.spec_from_file_location("inertia_table", path)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    assert gen.main(["--check"]) == 0, "docs/inertia.md is stale: run docs/tools/inertia_table.py --write"
