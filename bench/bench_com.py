@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    .venv/bin/python bench/bench_com.py            # 1,000 configurations, 15 repeats
+    .venv/bin/python bench/bench_com.py            # 1,000 configurations, 41 repeats
     .venv/bin/python bench/bench_com.py --quick    # 200 configurations, 5 repeats (a few seconds)
 
 Model: the official iCubGazeboV2_5 from ``icub-models`` (``icubkin.icub_urdf()``, 32 joints, 212
@@ -100,7 +100,7 @@ def _speed(pin, report: dict, label: str, tree, ref, Q: np.ndarray, n_conf: int,
             "pinocchio jacobianCenterOfMass loop": pin_loop_jac,
         },
         max(3, repeats // 3),
-        target * 4,
+        target * 5,
     )
     report["single_us"][label] = {k: [v[0] * 1e6, v[1] * 1e6] for k, v in single.items()}
     report["batch_us_per_q"][label] = {k: [v[0] * 1e6 / n_conf, v[1] * 1e6 / n_conf] for k, v in batch.items()}
@@ -132,8 +132,9 @@ def main(argv=None) -> int:
     ap.add_argument("--results-dir", default=str(HERE / "results"))
     args = ap.parse_args(argv)
     n_conf = 200 if args.quick else 1000
-    repeats = 5 if args.quick else 15
-    target = 0.02 if args.quick else 0.05
+    # many short repeats, interleaved: on a shared machine the min needs chances to land in quiet moments
+    repeats = 5 if args.quick else 41
+    target = 0.01
 
     import pinocchio as pin
 

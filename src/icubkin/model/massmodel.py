@@ -86,42 +86,39 @@ def _to_z(a: np.ndarray) -> np.ndarray:
 def _aligned(segs: list[Segment], parents: list[int]) -> list[Segment]:
     """Rewrite 2 of the module docstring, on folded segments (all moving)."""
     n = len(segs)
-    G: list[np.ndarray | None] = []  # a revolute joint's frame (zero motion) in the parent's tip frame
-    L: list[np.ndarray | None] = []  # the segment's tip frame in its joint frame
-    for seg in segs:
+    G: dict[int, np.ndarray] = {}  # a revolute joint's frame (zero motion) in the parent's tip frame
+    L: dict[int, np.ndarray] = {}  # the revolute segment's tip frame in its joint frame
+    for k, seg in enumerate(segs):
         if seg.joint.type == JointType.REVOLUTE:
             A = np.eye(4)
             A[:3, :3] = _to_z(np.asarray(seg.joint.axis))
             A[:3, 3] = seg.joint.origin
-            G.append(A)
-            L.append(spatial.inverse(A) @ spatial.frame(position=seg.joint.origin) @ post_frame(seg))
-        else:
-            G.append(None)
-            L.append(None)
-    first: dict[int, int] = {}  # parent -> its first revolute child, which steps about z
+            G[k] = A
+            L[k] = spatial.inverse(A) @ spatial.frame(position=seg.joint.origin) @ post_frame(seg)
+    first: dict[int, int] = {}  # revolute parent -> its first revolute child, which steps about z
     for k in range(n):
         p = parents[k]
-        if p >= 0 and G[p] is not None and segs[k].joint.type == JointType.REVOLUTE:
+        if p in G and k in G:
             first.setdefault(p, k)
-    # per segment: its body frame B in its tip frame (identity for prismatic segments)
+    # per segment: its body frame in its tip frame's terms, N (identity for prismatic segments)
     N: list[np.ndarray] = []
     rel: list[np.ndarray] = []  # tip frame in body frame: N^-1 L
     for k in range(n):
-        if G[k] is None:
+        if k not in G:
             N.append(np.eye(4))
             rel.append(np.eye(4))
             continue
         c = first.get(k)
-        Nk = L[k] @ G[c] if c is not None else np.eye(4)  # type: ignore[operator]
+        Nk = L[k] @ G[c] if c is not None else np.eye(4)
         N.append(Nk)
-        rel.append(spatial.inverse(Nk) @ L[k])  # type: ignore[operator]
+        rel.append(spatial.inverse(Nk) @ L[k])
     out: list[Segment] = []
     for k, seg in enumerate(segs):
         p = parents[k]
         tip_in_parent_body = rel[p] if p >= 0 else np.eye(4)  # the parent's tip frame in its body frame
         body = None if seg.inertia is None else seg.inertia.transformed(rel[k])
         j = seg.joint
-        if G[k] is None:  # prismatic: its body frame stays its tip frame
+        if k not in G:  # prismatic: its body frame stays its tip frame
             R = tip_in_parent_body[:3, :3]
             joint = Joint(j.name, JointType.PRISMATIC, tuple(R @ np.asarray(j.axis)))
             out.append(Segment(seg.name, joint, tip_in_parent_body @ post_frame(seg), body))

@@ -33,8 +33,7 @@ def _package():
         import icub_models
     except ImportError:
         raise IcubkinError(
-            f"the official iCub models come from the optional package 'icub-models': {PIP_HINT} "
-            "(or pip install 'icubkin[official]')"
+            f"the official iCub models come from the optional package 'icub-models', which is not installed: {PIP_HINT}"
         ) from None
     return icub_models
 
