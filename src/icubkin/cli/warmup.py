@@ -31,6 +31,7 @@ EXAMPLE = "warmup"
 def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
     import icubkin
     from icubkin.ik import ik, ik_velocity
+    from icubkin.robots.icub.masses import with_official_masses
 
     robot = icubkin.icub()
     arm10 = robot.chain("r_hand")
@@ -77,6 +78,10 @@ def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
             tree.fk(x, "r_hand")
             tree.fk_all(x)
             tree.jacobian(x, "l_foot")
+        heavy = with_official_masses(tree, "seed")  # the CoM kernels need a model with masses
+        for x in (q, Q):
+            heavy.com(x)
+            heavy.com_jacobian(x)
         goals = {tip: tree.fk(Q[0], tip) for tip in ("r_hand", "l_hand")}
         tree.ik(goals, q)
         tree.ik(goals, q, method="nr_jl")

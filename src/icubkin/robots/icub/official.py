@@ -24,7 +24,7 @@ from ...model.tree import Tree
 __all__ = ["icub_urdf", "icub_urdf_model", "icub_urdf_file", "official_names", "DEFAULT_MODEL", "PIP_HINT"]
 
 DEFAULT_MODEL = "iCubGazeboV2_5"
-PIP_HINT = "pip install icub-models"
+PIP_HINT = "pip install icub-models (or icubkin[official])"
 _PACKAGE = "package://iCub/"
 
 
