@@ -1,0 +1,238 @@
+"""Whole-body differential IK: icubkin.wholebody against pink (and QP solvers against each other), one process.
+
+Run from the repository root::
+
+    .venv/bin/python bench/bench_wholebody.py           # 400 steps per run, 15 interleaved repeats
+    .venv/bin/python bench/bench_wholebody.py --quick   # 3 repeats
+
+The problem (issue 12, section 4), the same for both libraries, read from the same URDF: the
+official iCubGazeboV2_5 with a floating base (``icubkin.icub_urdf("iCubGazeboV2_5",
+floating_base=True)``; pinocchio's ``buildModelFromUrdf`` with ``JointModelFreeFlyer`` for pink),
+standing with bent knees, soles on the ground. Tasks: both soles fixed where they are (``l_sole``,
+``r_sole``, full pose, cost 1), the CoM moved 3 cm sideways and 2 cm down (cost 1), a posture task
+on the initial posture (weight 1e-4, i.e. pink cost 1e-2: pink's costs are the square roots of our
+weights). Hard limits: joint position limits (gain 0.5, pink's default) and the same per-joint
+velocity limits (icubkin.wholebody.limits, written into pinocchio's ``velocityLimit``). Damping
+1e-12 (pink's default). ``dt`` = 0.01 s; each run takes N steps from the same start.
+
+One step is what a control loop pays: for pink ``solve_ik(configuration, tasks, dt, "daqp")`` then
+``configuration.integrate_inplace(v, dt)`` (which runs pinocchio's kinematics for the next step);
+for icubkin ``WholeBody.step(q, tasks, dt)`` then ``WholeBody.integrate``. Timing: the two
+libraries' runs interleaved, min and median over repeats of the per-step mean.
+
+Agreement at the end: the CoM and the soles of the two answers (goals: CoM within 1 mm, soles
+within 1e-4 m), each inside the limits. Then the QP solvers on icubkin's QP along the same run:
+time per QP and the largest difference from daqp's answer. Results go to
+``bench/results/wholebody-<date>.json`` unless ``--no-write``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import gc
+import json
+import platform
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+
+import icubkin
+from icubkin import wholebody as wb
+from icubkin.robots.icub.official import icub_urdf_file
+from icubkin.wholebody.base import rotation
+from icubkin.wholebody.qp import SOLVERS, solve_qp
+
+HERE = Path(__file__).resolve().parent
+DT = 0.01
+POSTURE_W = 1e-4
+COM_SHIFT = np.array([0.0, 0.03, -0.02])
+
+
+def start_q(tree) -> np.ndarray:
+    """Bent knees, arms away from the body (inside iKin's constraints), the soles on z = 0."""
+    q = tree.clip(tree.neutral())
+    idx = {n: i for i, n in enumerate(tree.joint_names)}
+    for s in "lr":
+        for j, v in (("shoulder_pitch", -0.3), ("shoulder_roll", 0.6), ("elbow", 0.9),
+                     ("hip_pitch", 0.3), ("knee", -0.6), ("ankle_pitch", -0.3)):
+            q[idx[f"{s}_{j}"]] = v
+    q[2] -= tree.fk(q, "l_sole")[2, 3]
+    return q
+
+
+class Ours:
+    def __init__(self, tree, q0, limit_gain=0.5, damping=1e-12, solver="daqp"):
+        self.tree = tree
+        self.wb = wb.WholeBody(tree, ikin=False, damping=damping, limit_gain=limit_gain, solver=solver)
+        Tl, Tr = tree.fk(q0, "l_sole"), tree.fk(q0, "r_sole")
+        self.com_target = tree.com(q0) + COM_SHIFT
+        self.tasks = [wb.FrameTask("l_sole", Tl), wb.FrameTask("r_sole", Tr), wb.ComTask(self.com_target),
+                      wb.PostureTask(q0, cost=POSTURE_W)]
+        self.q0 = q0
+
+    def run(self, n):
+        q = self.q0.copy()
+        step, integrate, tasks = self.wb.step, self.wb.integrate, self.tasks
+        for _ in range(n):
+            v = step(q, tasks, DT)
+            q = integrate(q, v, DT)
+        return q
+
+
+class Pink:
+    def __init__(self, tree, q0, vmax):
+        import pinocchio as pin
+        import pink
+        from pink.tasks import ComTask, FrameTask, PostureTask
+
+        self.pin, self.pink = pin, pink
+        model = pin.buildModelFromUrdf(str(icub_urdf_file("iCubGazeboV2_5")), pin.JointModelFreeFlyer())
+        self.names = tree.joint_names
+        self.qidx = {model.names[j]: model.idx_qs[j] for j in range(2, model.njoints)}
+        self.vidx = {model.names[j]: model.idx_vs[j] for j in range(2, model.njoints)}
+        for n, i in self.vidx.items():
+            model.velocityLimit[i] = vmax[self.names.index(n)]
+        self.model, self.data = model, model.createData()
+        self.q0 = self.to_pin(q0)
+        conf = pink.Configuration(model, self.data, self.q0)
+        self.tasks = []
+        for f in ("l_sole", "r_sole"):
+            t = FrameTask(f, position_cost=1.0, orientation_cost=1.0)
+            t.set_target_from_configuration(conf)
+            self.tasks.append(t)
+        com = ComTask(cost=1.0)
+        com.set_target(tree.com(q0) + COM_SHIFT)
+        post = PostureTask(cost=np.sqrt(POSTURE_W))
+        post.set_target(self.q0)
+        self.tasks += [com, post]
+
+    def to_pin(self, q):
+        pin = self.pin
+        out = pin.neutral(self.model)
+        out[:3] = q[:3]
+        out[3:7] = pin.Quaternion(rotation(q[3], q[4], q[5])).coeffs()
+        for n, i in self.qidx.items():
+            out[i] = q[self.names.index(n)]
+        return out
+
+    def run(self, n):
+        conf = self.pink.Configuration(self.model, self.data, self.q0.copy())
+        solve_ik, tasks = self.pink.solve_ik, self.tasks
+        for _ in range(n):
+            v = solve_ik(conf, tasks, DT, solver="daqp", damping=1e-12)
+            conf.integrate_inplace(v, DT)
+        return conf.q
+
+    def report(self, q):
+        pin = self.pin
+        pin.framesForwardKinematics(self.model, self.data, q)
+        c = pin.centerOfMass(self.model, self.data, q)
+        feet = {f: self.data.oMf[self.model.getFrameId(f)].homogeneous.copy() for f in ("l_sole", "r_sole")}
+        lo, hi = self.model.lowerPositionLimit[7:], self.model.upperPositionLimit[7:]
+        viol = float(max(0.0, np.max(lo - q[7:]), np.max(q[7:] - hi)))
+        return c, feet, viol
+
+
+def per_step(run, n, repeats):
+    out = []
+    for _ in range(repeats):
+        gc.disable()
+        t0 = time.perf_counter()
+        run(n)
+        out.append((time.perf_counter() - t0) / n)
+        gc.enable()
+    return out
+
+
+def compare_solvers(ours: Ours, n: int, repeats: int) -> dict:
+    """Each QP of an n-step run, solved by every solver: time per QP and max |v - v_daqp|."""
+    w = ours.wb
+    q = ours.q0.copy()
+    problems = []
+    for _ in range(n):
+        state = w.state(q)
+        lb, ub, G, lo, hi = w._constraints(state, DT)  # noqa: SLF001 (the bench looks inside its own package's QP)
+        H, f = w._objective(state, ours.tasks, DT)  # noqa: SLF001
+        problems.append((H, f, lb, ub, G, lo, hi))
+        q = w.integrate(q, solve_qp(H, f, lb, ub, G, lo, hi)[0], DT)
+    ref = [solve_qp(*p)[0] for p in problems]
+    out = {}
+    for name in SOLVERS:
+        times, diff, fails = [], 0.0, 0
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            xs = [solve_qp(*p, solver=name) for p in problems]
+            times.append((time.perf_counter() - t0) / len(problems))
+        for (x, ok, _), r in zip(xs, ref):
+            fails += not ok
+            diff = max(diff, float(np.max(np.abs(x - r))))
+        out[name] = {"min_us": min(times) * 1e6, "median_us": statistics.median(times) * 1e6,
+                     "max_abs_diff_from_daqp": diff, "failures": fails}
+    return out
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--steps", type=int, default=400)
+    ap.add_argument("--no-write", action="store_true")
+    a = ap.parse_args(argv)
+    repeats = 3 if a.quick else 15
+    tree = icubkin.icub_urdf("iCubGazeboV2_5", floating_base=True)
+    q0 = start_q(tree)
+    ours = Ours(tree, q0)
+    pink = Pink(tree, q0, ours.wb.limits.vmax)
+    ours.run(5), pink.run(5)  # compile, warm caches
+
+    t_ours, t_pink = [], []
+    for _ in range(repeats):  # interleaved: noise on a shared machine hits both alike
+        t_ours += per_step(ours.run, a.steps, 1)
+        t_pink += per_step(pink.run, a.steps, 1)
+    q_ours, q_pink = ours.run(a.steps), pink.run(a.steps)
+
+    c_pink, feet_pink, viol_pink = pink.report(q_pink)
+    c_ours = tree.com(q_ours)
+    feet_ours = {f: tree.fk(q_ours, f) for f in ("l_sole", "r_sole")}
+    feet_diff = max(float(np.linalg.norm(feet_ours[f][:3, 3] - feet_pink[f][:3, 3])) for f in feet_ours)
+    feet_rot = max(float(np.linalg.norm(feet_ours[f][:3, :3] - feet_pink[f][:3, :3])) for f in feet_ours)
+    feet_err_ours = max(float(np.linalg.norm(feet_ours[f][:3, 3] - tree.fk(q0, f)[:3, 3])) for f in feet_ours)
+    res = {
+        "steps": a.steps, "repeats": repeats, "dt": DT,
+        "ours_step_us": {"min": min(t_ours) * 1e6, "median": statistics.median(t_ours) * 1e6},
+        "pink_step_us": {"min": min(t_pink) * 1e6, "median": statistics.median(t_pink) * 1e6},
+        "ratio_min": min(t_ours) / min(t_pink),
+        "ratio_median": statistics.median(t_ours) / statistics.median(t_pink),
+        "com_diff_m": float(np.linalg.norm(c_ours - c_pink)),
+        "com_error_ours_m": float(np.linalg.norm(c_ours - ours.com_target)),
+        "com_error_pink_m": float(np.linalg.norm(c_pink - ours.com_target)),
+        "feet_diff_m": feet_diff, "feet_rot_diff": feet_rot, "feet_drift_ours_m": feet_err_ours,
+        "limits_violation_ours": ours.wb.violation(q_ours), "limits_violation_pink": viol_pink,
+    }
+    print(f"per step: icubkin {res['ours_step_us']['median']:.0f} us (min {res['ours_step_us']['min']:.0f}), "
+          f"pink {res['pink_step_us']['median']:.0f} us (min {res['pink_step_us']['min']:.0f}); "
+          f"ratio {res['ratio_median']:.3f} (median), {res['ratio_min']:.3f} (min)   goal <= 0.5")
+    print(f"after {a.steps} steps: |CoM - pink's| {res['com_diff_m']:.2e} m (goal 1e-3), soles {feet_diff:.2e} m "
+          f"(goal 1e-4); CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
+          f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}")
+    full = wb.WholeBody(tree)  # iKin constraints on, gain 0.95 (the module's defaults)
+    t0 = time.perf_counter()
+    for _ in range(200):
+        full.step(q0, ours.tasks, DT)
+    res["ours_with_ikin_step_us"] = (time.perf_counter() - t0) / 200 * 1e6
+    res["qp_solvers"] = compare_solvers(ours, 100 if a.quick else a.steps, repeats)
+    for name, r in res["qp_solvers"].items():
+        print(f"  QP {name:15s} {r['median_us']:8.1f} us/QP (min {r['min_us']:.1f})  max |v - daqp| "
+              f"{r['max_abs_diff_from_daqp']:.1e}  failures {r['failures']}")
+    if not a.no_write:
+        res["machine"] = platform.platform()
+        out = HERE / "results" / f"wholebody-{_dt.date.today().isoformat()}.json"
+        out.write_text(json.dumps(res, indent=1))
+        print("wrote", out)
+    return res
+
+
+if __name__ == "__main__":
+    main()

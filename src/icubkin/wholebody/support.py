@@ -1,0 +1,174 @@
+"""Balance quantities: the support polygon, the static stability margin, the ZMP and the CoP.
+
+Frames: everything is in the **world** frame (a floating-base tree's base frame ``world``), whose
+ground plane is z = 0 and whose z axis points up (against gravity). The feet's contact shapes are
+rectangles (boxes) fixed in the foot frames: for the official iCub, the URDF's collision boxes of
+``l_foot`` and ``r_foot`` (0.16 x 0.072 m, see :func:`soles_from_geometry`), whose sole frames are
+``l_sole`` and ``r_sole``. Units SI.
+
+- :func:`support_polygon`: the convex hull of the contact shapes of the feet in contact, projected
+  on the ground plane: vertices (k, 2) counter-clockwise.
+- :func:`stability_margin`: the signed distance from a point (the CoM's ground projection) to the
+  polygon's edge: positive inside (distance to the nearest edge), negative outside (minus the
+  distance to the polygon).
+- :func:`zmp_cart_table`: the ZMP of the cart-table model, ``p = c_xy - z_c / g * c''_xy``.
+- :func:`center_of_pressure`: the ZMP/CoP on a horizontal plane from contact points and forces
+  (e.g. MuJoCo's contacts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import IcubkinError
+
+__all__ = [
+    "Sole",
+    "soles_from_geometry",
+    "convex_hull",
+    "support_polygon",
+    "halfplanes",
+    "stability_margin",
+    "zmp_cart_table",
+    "zmp_of_trajectory",
+    "center_of_pressure",
+    "GRAVITY",
+]
+
+GRAVITY = 9.81  # [m/s^2]
+
+
+@dataclass(frozen=True)
+class Sole:
+    """A foot's contact shape: ``points`` (n, 3) fixed in the segment frame ``frame`` [m]."""
+
+    frame: str
+    points: np.ndarray
+
+    @classmethod
+    def box(cls, frame: str, size, origin=None) -> Sole:
+        """A box of ``size`` (3,) [m] centred at ``origin`` (4, 4) in ``frame``: its 8 corners."""
+        s = 0.5 * np.asarray(size, dtype=float)
+        corners = np.array([[x, y, z] for x in (-s[0], s[0]) for y in (-s[1], s[1]) for z in (-s[2], s[2])])
+        T = np.eye(4) if origin is None else np.asarray(origin, dtype=float)
+        return cls(frame, corners @ T[:3, :3].T + T[:3, 3])
+
+    def world_points(self, T_frame: np.ndarray) -> np.ndarray:
+        """The shape's points (n, 3) in the world frame given the frame's pose (4, 4) there."""
+        return self.points @ T_frame[:3, :3].T + T_frame[:3, 3]
+
+
+def soles_from_geometry(geometry: Mapping, links: Sequence[str] = ("l_foot", "r_foot")) -> dict[str, Sole]:
+    """The collision boxes of ``links`` in a URDF's geometry (``UrdfModel.geometry``) as soles."""
+    out = {}
+    for link in links:
+        boxes = [g for g in geometry.get(link, ()) if g.kind == "box" and g.role == "collision"]
+        if not boxes:
+            raise IcubkinError(f"link {link!r} has no collision box to serve as a sole")
+        out[link] = Sole.box(link, boxes[0].size, boxes[0].origin)
+    return out
+
+
+def convex_hull(points) -> np.ndarray:
+    """The convex hull (k, 2) of 2D ``points`` (n, 2), counter-clockwise, no repeated or collinear vertex."""
+    P = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)  # sorted by x then y
+    if len(P) < 3:
+        return P
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in P:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-15:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in P[::-1]:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-15:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def support_polygon(soles: Sequence[Sole], poses: Sequence[np.ndarray]) -> np.ndarray:
+    """The support polygon (k, 2) on the ground plane: hull of the soles' points at ``poses``.
+
+    ``soles[i]`` is in contact at the pose ``poses[i]`` (4, 4) of its frame in the world frame; the
+    points are projected vertically (their z is dropped).
+    """
+    pts = np.concatenate([s.world_points(T)[:, :2] for s, T in zip(soles, poses)])
+    return convex_hull(pts)
+
+
+def halfplanes(polygon) -> tuple[np.ndarray, np.ndarray]:
+    """``(N, d)``: the polygon (k, 2, counter-clockwise) is ``{p : N @ p <= d}``; ``N`` (k, 2) unit outward normals."""
+    V = np.asarray(polygon, dtype=float)
+    if len(V) < 3:
+        raise IcubkinError(f"a support polygon needs 3 vertices or more, got {len(V)}")
+    E = np.roll(V, -1, axis=0) - V
+    N = np.stack([E[:, 1], -E[:, 0]], axis=1)
+    N /= np.linalg.norm(N, axis=1, keepdims=True)
+    return N, np.einsum("ij,ij->i", N, V)
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = np.clip((p - a) @ ab / (ab @ ab), 0.0, 1.0)
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def stability_margin(point, polygon) -> float:
+    """Signed distance [m] from ``point`` (2,) or (3,) (z dropped) to ``polygon``'s edge: > 0 inside."""
+    p = np.asarray(point, dtype=float)[:2]
+    V = np.asarray(polygon, dtype=float)
+    N, d = halfplanes(V)
+    slack = d - N @ p
+    if np.all(slack >= 0.0):
+        return float(slack.min())
+    return -min(_segment_distance(p, V[i], V[(i + 1) % len(V)]) for i in range(len(V)))
+
+
+def zmp_cart_table(com, com_acc, z_c=None, g: float = GRAVITY) -> np.ndarray:
+    """The cart-table ZMP (..., 2) on the ground: ``c_xy - z_c / g * c''_xy``.
+
+    ``com`` (..., 3) [m] and ``com_acc`` (..., 3) [m/s^2] in the world frame; ``z_c`` the CoM's
+    height above the ground [m], by default ``com[..., 2]``.
+    """
+    c = np.asarray(com, dtype=float)
+    a = np.asarray(com_acc, dtype=float)
+    z = c[..., 2] if z_c is None else np.asarray(z_c, dtype=float)
+    return c[..., :2] - (z / g)[..., None] * a[..., :2]
+
+
+def zmp_of_trajectory(t, com, z_c=None, g: float = GRAVITY) -> np.ndarray:
+    """The cart-table ZMP (n, 2) of a sampled CoM trajectory ``com`` (n, 3) at times ``t`` (n,) [s].
+
+    The acceleration is the second derivative by finite differences (``np.gradient``, second order
+    inside).
+    """
+    t = np.asarray(t, dtype=float)
+    c = np.asarray(com, dtype=float)
+    acc = np.gradient(np.gradient(c, t, axis=0), t, axis=0)
+    return zmp_cart_table(c, acc, z_c, g)
+
+
+def center_of_pressure(points, forces, height: float = 0.0) -> np.ndarray:
+    """The point (2,) of the plane z = ``height`` where the contact forces' moment has no horizontal part.
+
+    ``points`` (n, 3) [m] and ``forces`` (n, 3) [N] (the force on the robot at each point), world
+    frame. For contacts on that plane this is the centre of pressure, equal to the ZMP. Raises when
+    the forces' vertical sum is not positive (no support).
+    """
+    P = np.asarray(points, dtype=float).reshape(-1, 3)
+    F = np.asarray(forces, dtype=float).reshape(-1, 3)
+    fz = F[:, 2].sum()
+    if not fz > 0.0:
+        raise IcubkinError(f"the contact forces' vertical sum is {fz:g} N: no centre of pressure")
+    h = P[:, 2] - height
+    x = (P[:, 0] * F[:, 2] - h * F[:, 0]).sum() / fz
+    y = (P[:, 1] * F[:, 2] - h * F[:, 1]).sum() / fz
+    return np.array([x, y])
