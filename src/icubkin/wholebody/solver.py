@@ -148,23 +148,44 @@ class WholeBody:
             return lb, ub, np.concatenate(Gs), np.concatenate(los), np.concatenate(his)
         return lb, ub, None, None, None
 
-    def step_info(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = ()) -> StepInfo:
-        """One step at ``q`` (see the module docstring); never raises for an infeasible QP."""
+    def _hard(self, state: State, hard: Sequence[Task], dt: float):
+        """Equality rows ``J v = -gain r / dt`` of the hard tasks (their rows with weight > 0)."""
+        if not hard:
+            return None, None
+        Es, es = [], []
+        for t in hard:
+            J, r, w = t.compute(state)
+            on = w > 0
+            Es.append(J[on])
+            es.append(-(t.gain / dt) * r[on])
+        return np.concatenate(Es), np.concatenate(es)
+
+    def step_info(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (),
+                  hard: Sequence[Task] = ()) -> StepInfo:
+        """One step at ``q`` (see the module docstring); never raises for an infeasible QP.
+
+        ``hard``: tasks enforced exactly to first order (equality rows ``J v = -gain r / dt``), e.g.
+        the feet in contact.
+        """
         state = q if isinstance(q, State) else self.state(q)
         lb, ub, G, lo, hi = self._constraints(state, dt)
         H, f = self._objective(state, tasks, dt)
-        v, ok, msg = solve_qp(H, f, lb, ub, G, lo, hi, solver=self.solver)
+        E, e = self._hard(state, hard, dt)
+        v, ok, msg = solve_qp(H, f, lb, ub, G, lo, hi, E, e, solver=self.solver)
         if not ok or not secondary:
             return StepInfo(v if ok else np.zeros(self.nv), ok, msg)
         A, _ = self._cost(state, tasks, dt)
-        E = A[np.any(A != 0.0, axis=1)]
+        A = A[np.any(A != 0.0, axis=1)]
+        E2 = A if E is None else np.concatenate([E, A])
+        e2 = A @ v if e is None else np.concatenate([e, A @ v])
         H2, f2 = self._objective(state, secondary, dt)
-        v2, ok2, msg2 = solve_qp(H2, f2, lb, ub, G, lo, hi, E, E @ v, solver=self.solver)
+        v2, ok2, msg2 = solve_qp(H2, f2, lb, ub, G, lo, hi, E2, e2, solver=self.solver)
         return StepInfo(v2, True, "") if ok2 else StepInfo(v, True, "secondary level: " + msg2)
 
-    def step(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = ()) -> np.ndarray:
+    def step(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (),
+             hard: Sequence[Task] = ()) -> np.ndarray:
         """The velocity (nv,) of one step (zeros when the QP is infeasible; :meth:`step_info` says)."""
-        return self.step_info(q, tasks, dt, secondary).v
+        return self.step_info(q, tasks, dt, secondary, hard).v
 
     def integrate(self, q, v, dt: float) -> np.ndarray:
         """``q`` moved by ``v`` for ``dt`` [s] (floating base on SO(3) x R^3: :func:`.base.integrate`)."""
@@ -176,20 +197,29 @@ class WholeBody:
         return max(c.violation(state) for c in self.constraints)
 
     # --- the loop ----------------------------------------------------------------------------------
-    def solve(self, q0, tasks: Sequence[Task], dt: float = 0.01, *, secondary: Sequence[Task] = (),
+    def solve(self, q0, tasks: Sequence[Task], dt: float = 0.01, *, secondary: Sequence[Task] = (), hard: Sequence[Task] = (),
               goals: Sequence[Task] | None = None, max_iter: int = 1000, step_tol: float = 1e-7,
-              pos_tol: float = 1e-4, rot_tol: float = 1e-3) -> WholeBodyResult:
+              pos_tol: float = 1e-4, rot_tol: float = 1e-3, check_every: int = 10) -> WholeBodyResult:
         """Step from ``q0`` until stationary (``|v| dt < step_tol``) or ``max_iter`` steps.
 
+        Every ``check_every`` steps, a slow step (``|v| dt < 1000 step_tol``) with the goals met also
+        stops the loop (the weighted soft tasks may creep on for long after the goals are reached).
+
         ``goals``: the tasks whose errors decide ``success`` (default: the frame and CoM tasks of
-        ``tasks``). Returns a :class:`WholeBodyResult`.
+        ``hard`` and ``tasks``). Returns a :class:`WholeBodyResult`.
         """
-        goals = [t for t in tasks if isinstance(t, (FrameTask, ComTask))] if goals is None else list(goals)
+        if goals is None:
+            goals = [t for t in (*hard, *tasks) if isinstance(t, (FrameTask, ComTask))]
         q = np.array(q0, dtype=float)
         reason = IKReason.MAX_ITERATIONS.value
         it = 0
+
+        def goal_errors(q):
+            norms = [_residual_norms(t, self.state(q)) for t in goals]
+            return max((p for p, _ in norms), default=0.0), max((r for _, r in norms), default=0.0)
+
         for it in range(1, max_iter + 1):
-            info = self.step_info(q, tasks, dt, secondary)
+            info = self.step_info(q, tasks, dt, secondary, hard)
             if not info.ok:
                 reason = INFEASIBLE
                 break
@@ -197,16 +227,20 @@ class WholeBody:
                 reason = IKReason.DIVERGED.value
                 break
             q = self.integrate(q, info.v, dt)
-            if float(np.linalg.norm(info.v)) * dt < step_tol:
+            small = float(np.linalg.norm(info.v)) * dt
+            if small < step_tol:
                 reason = IKReason.CONVERGED.value
                 break
-        state = self.state(q)
-        norms = [_residual_norms(t, state) for t in goals]
-        pos = max((p for p, _ in norms), default=0.0)
-        rot = max((r for _, r in norms), default=0.0)
-        viol = self.violation(state)
+            if it % check_every == 0 and small < 1e3 * step_tol:  # slow creep: stop once the goals are met
+                pos, rot = goal_errors(q)
+                if pos <= pos_tol and rot <= rot_tol:
+                    reason = IKReason.CONVERGED.value
+                    break
+        pos, rot = goal_errors(q)
+        viol = self.violation(q)
         ok = reason == IKReason.CONVERGED.value and pos <= pos_tol and rot <= rot_tol and viol <= 1e-9
         if reason == IKReason.CONVERGED.value and not ok:
             reason = IKReason.STALLED.value
+        state = self.state(q)
         errs = [float(np.linalg.norm(t.error(state))) for t in tasks]
         return WholeBodyResult(q, ok, pos, rot, it, reason, viol, errs)
