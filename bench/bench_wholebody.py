@@ -56,8 +56,14 @@ def start_q(tree) -> np.ndarray:
     q = tree.clip(tree.neutral())
     idx = {n: i for i, n in enumerate(tree.joint_names)}
     for s in "lr":
-        for j, v in (("shoulder_pitch", -0.3), ("shoulder_roll", 0.6), ("elbow", 0.9),
-                     ("hip_pitch", 0.3), ("knee", -0.6), ("ankle_pitch", -0.3)):
+        for j, v in (
+            ("shoulder_pitch", -0.3),
+            ("shoulder_roll", 0.6),
+            ("elbow", 0.9),
+            ("hip_pitch", 0.3),
+            ("knee", -0.6),
+            ("ankle_pitch", -0.3),
+        ):
             q[idx[f"{s}_{j}"]] = v
     q[2] -= tree.fk(q, "l_sole")[2, 3]
     return q
@@ -69,8 +75,12 @@ class Ours:
         self.wb = wb.WholeBody(tree, ikin=False, damping=damping, limit_gain=limit_gain, solver=solver)
         Tl, Tr = tree.fk(q0, "l_sole"), tree.fk(q0, "r_sole")
         self.com_target = tree.com(q0) + COM_SHIFT
-        self.tasks = [wb.FrameTask("l_sole", Tl), wb.FrameTask("r_sole", Tr), wb.ComTask(self.com_target),
-                      wb.PostureTask(q0, cost=POSTURE_W)]
+        self.tasks = [
+            wb.FrameTask("l_sole", Tl),
+            wb.FrameTask("r_sole", Tr),
+            wb.ComTask(self.com_target),
+            wb.PostureTask(q0, cost=POSTURE_W),
+        ]
         self.q0 = q0
 
     def run(self, n):
@@ -84,8 +94,8 @@ class Ours:
 
 class Pink:
     def __init__(self, tree, q0, vmax):
-        import pinocchio as pin
         import pink
+        import pinocchio as pin
         from pink.tasks import ComTask, FrameTask, PostureTask
 
         self.pin, self.pink = pin, pink
@@ -169,8 +179,12 @@ def compare_solvers(ours: Ours, n: int, repeats: int) -> dict:
         for (x, ok, _), r in zip(xs, ref):
             fails += not ok
             diff = max(diff, float(np.max(np.abs(x - r))))
-        out[name] = {"min_us": min(times) * 1e6, "median_us": statistics.median(times) * 1e6,
-                     "max_abs_diff_from_daqp": diff, "failures": fails}
+        out[name] = {
+            "min_us": min(times) * 1e6,
+            "median_us": statistics.median(times) * 1e6,
+            "max_abs_diff_from_daqp": diff,
+            "failures": fails,
+        }
     return out
 
 
@@ -200,7 +214,9 @@ def main(argv=None):
     feet_rot = max(float(np.linalg.norm(feet_ours[f][:3, :3] - feet_pink[f][:3, :3])) for f in feet_ours)
     feet_err_ours = max(float(np.linalg.norm(feet_ours[f][:3, 3] - tree.fk(q0, f)[:3, 3])) for f in feet_ours)
     res = {
-        "steps": a.steps, "repeats": repeats, "dt": DT,
+        "steps": a.steps,
+        "repeats": repeats,
+        "dt": DT,
         "ours_step_us": {"min": min(t_ours) * 1e6, "median": statistics.median(t_ours) * 1e6},
         "pink_step_us": {"min": min(t_pink) * 1e6, "median": statistics.median(t_pink) * 1e6},
         "ratio_min": min(t_ours) / min(t_pink),
@@ -208,15 +224,22 @@ def main(argv=None):
         "com_diff_m": float(np.linalg.norm(c_ours - c_pink)),
         "com_error_ours_m": float(np.linalg.norm(c_ours - ours.com_target)),
         "com_error_pink_m": float(np.linalg.norm(c_pink - ours.com_target)),
-        "feet_diff_m": feet_diff, "feet_rot_diff": feet_rot, "feet_drift_ours_m": feet_err_ours,
-        "limits_violation_ours": ours.wb.violation(q_ours), "limits_violation_pink": viol_pink,
+        "feet_diff_m": feet_diff,
+        "feet_rot_diff": feet_rot,
+        "feet_drift_ours_m": feet_err_ours,
+        "limits_violation_ours": ours.wb.violation(q_ours),
+        "limits_violation_pink": viol_pink,
     }
-    print(f"per step: icubkin {res['ours_step_us']['median']:.0f} us (min {res['ours_step_us']['min']:.0f}), "
-          f"pink {res['pink_step_us']['median']:.0f} us (min {res['pink_step_us']['min']:.0f}); "
-          f"ratio {res['ratio_median']:.3f} (median), {res['ratio_min']:.3f} (min)   goal <= 0.5")
-    print(f"after {a.steps} steps: |CoM - pink's| {res['com_diff_m']:.2e} m (goal 1e-3), soles {feet_diff:.2e} m "
-          f"(goal 1e-4); CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
-          f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}")
+    print(
+        f"per step: icubkin {res['ours_step_us']['median']:.0f} us (min {res['ours_step_us']['min']:.0f}), "
+        f"pink {res['pink_step_us']['median']:.0f} us (min {res['pink_step_us']['min']:.0f}); "
+        f"ratio {res['ratio_median']:.3f} (median), {res['ratio_min']:.3f} (min)   goal <= 0.5"
+    )
+    print(
+        f"after {a.steps} steps: |CoM - pink's| {res['com_diff_m']:.2e} m (goal 1e-3), soles {feet_diff:.2e} m "
+        f"(goal 1e-4); CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
+        f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}"
+    )
     full = wb.WholeBody(tree)  # iKin constraints on, gain 0.95 (the module's defaults)
     t0 = time.perf_counter()
     for _ in range(200):
@@ -224,8 +247,10 @@ def main(argv=None):
     res["ours_with_ikin_step_us"] = (time.perf_counter() - t0) / 200 * 1e6
     res["qp_solvers"] = compare_solvers(ours, 100 if a.quick else a.steps, repeats)
     for name, r in res["qp_solvers"].items():
-        print(f"  QP {name:15s} {r['median_us']:8.1f} us/QP (min {r['min_us']:.1f})  max |v - daqp| "
-              f"{r['max_abs_diff_from_daqp']:.1e}  failures {r['failures']}")
+        print(
+            f"  QP {name:15s} {r['median_us']:8.1f} us/QP (min {r['min_us']:.1f})  max |v - daqp| "
+            f"{r['max_abs_diff_from_daqp']:.1e}  failures {r['failures']}"
+        )
     if not a.no_write:
         res["machine"] = platform.platform()
         out = HERE / "results" / f"wholebody-{_dt.date.today().isoformat()}.json"

@@ -27,6 +27,7 @@ LAYERS = {
     "control": 7,
     "io": 7,
     "dask": 7,  # distributed batch calls: over kinematics and ik
+    "wholebody": 7,  # whole-body differential IK and balance: over kinematics (and ik's result reasons)
     "robots": 8,
     "maps": 8,  # reachability maps: over dask; the CLI passes the robot's choices in
     "sim": 9,

@@ -42,8 +42,15 @@ def test_support_polygon_of_shifted_feet_cuts_the_corners():
 
 @pytest.mark.parametrize(
     ("point", "margin"),
-    [((1.0, 0.5), 0.5), ((1.9, 0.5), 0.1), ((0.2, 0.95), 0.05), ((3.0, 0.5), -1.0), ((3.0, 2.0), -np.sqrt(2)),
-     ((2.0, 0.5), 0.0), ((1.0, -0.25), -0.25)],
+    [
+        ((1.0, 0.5), 0.5),
+        ((1.9, 0.5), 0.1),
+        ((0.2, 0.95), 0.05),
+        ((3.0, 0.5), -1.0),
+        ((3.0, 2.0), -np.sqrt(2)),
+        ((2.0, 0.5), 0.0),
+        ((1.0, -0.25), -0.25),
+    ],
 )
 def test_stability_margin_on_a_rectangle(point, margin):
     rect = sp.convex_hull([[0, 0], [2, 0], [2, 1], [0, 1]])

@@ -31,8 +31,14 @@ def standing(tree) -> np.ndarray:
     q = tree.clip(tree.neutral())
     idx = {n: i for i, n in enumerate(tree.joint_names)}
     for s in "lr":
-        for j, v in (("shoulder_pitch", -0.3), ("shoulder_roll", 0.6), ("elbow", 0.9),
-                     ("hip_pitch", 0.3), ("knee", -0.6), ("ankle_pitch", -0.3)):
+        for j, v in (
+            ("shoulder_pitch", -0.3),
+            ("shoulder_roll", 0.6),
+            ("elbow", 0.9),
+            ("hip_pitch", 0.3),
+            ("knee", -0.6),
+            ("ankle_pitch", -0.3),
+        ):
             q[idx[f"{s}_{j}"]] = v
     q[2] -= tree.fk(q, "l_sole")[2, 3]
     return q
@@ -118,8 +124,12 @@ def test_fast_assembly_equals_the_plain_one(tree, q0):
     rng = np.random.default_rng(2)
     q = q0 + 0.1 * rng.normal(size=tree.nq)
     solver = wb.WholeBody(tree, damping=1e-3)
-    tasks = [wb.FrameTask("r_hand", tree.fk(q0, "l_hand")), wb.ComTask([0.0, 0.0, 0.4], cost=[1, 2, 3]),
-             wb.PostureTask(q0, cost=1e-2), wb.JointTask({"neck_yaw": 0.3}, cost=0.5)]
+    tasks = [
+        wb.FrameTask("r_hand", tree.fk(q0, "l_hand")),
+        wb.ComTask([0.0, 0.0, 0.4], cost=[1, 2, 3]),
+        wb.PostureTask(q0, cost=1e-2),
+        wb.JointTask({"neck_yaw": 0.3}, cost=0.5),
+    ]
     state = solver.state(q)
     H, f = solver._objective(state, tasks, DT)
     A, b = solver._cost(state, tasks, DT)
@@ -152,10 +162,12 @@ def test_every_constraint_holds_at_the_qp_answer(tree, q0, full):
     Th[:3, 3] += [0.0, 0.0, 0.05]
     feet = [wb.FrameTask(f, tree.fk(q0, f)) for f in ("l_sole", "r_sole")]  # hard: the polygon stays put
     # gain 0.2: a tenth of a metre per second, not the whole way in one 10 ms step
-    tasks = [wb.ComTask(tree.com(q0) + [0.3, 0.0, 0.0], gain=0.2),  # far out of the support polygon
-             wb.FrameTask("r_hand", Th, orientation_cost=0.0, gain=0.2),
-             wb.JointTask({"torso_pitch": 0.6, "r_hip_pitch": 0.6, "r_elbow": 2.5, "r_wrist_prosup": 1.0}, gain=0.2),
-             wb.PostureTask(q0, cost=1e-4)]
+    tasks = [
+        wb.ComTask(tree.com(q0) + [0.3, 0.0, 0.0], gain=0.2),  # far out of the support polygon
+        wb.FrameTask("r_hand", Th, orientation_cost=0.0, gain=0.2),
+        wb.JointTask({"torso_pitch": 0.6, "r_hip_pitch": 0.6, "r_elbow": 2.5, "r_wrist_prosup": 1.0}, gain=0.2),
+        wb.PostureTask(q0, cost=1e-4),
+    ]
     q = q0.copy()
     cis, coll, lin = full.constraints[-3:]
     min_d, min_margin = np.inf, np.inf
@@ -200,8 +212,11 @@ def test_infeasible_qp_is_reported_not_raised(tree, q0):
 # --- the strict two-level priority ----------------------------------------------------------------
 def test_a_secondary_task_leaves_the_primary_error_unchanged(tree, q0):
     s = wb.WholeBody(tree)
-    prim = [wb.FrameTask("l_sole", tree.fk(q0, "l_sole")), wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
-            wb.ComTask(tree.com(q0) + [0.01, 0.02, -0.01])]
+    prim = [
+        wb.FrameTask("l_sole", tree.fk(q0, "l_sole")),
+        wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
+        wb.ComTask(tree.com(q0) + [0.01, 0.02, -0.01]),
+    ]
     Th = tree.fk(q0, "r_hand").copy()
     Th[:3, 3] += [0.05, -0.03, 0.05]
     sec = [wb.FrameTask("r_hand", Th, orientation_cost=0.0), wb.PostureTask(q0, cost=1e-2)]
@@ -225,8 +240,12 @@ def test_a_secondary_task_leaves_the_primary_error_unchanged(tree, q0):
 def test_solve_reaches_a_reachable_com_and_keeps_the_feet(tree, q0):
     s = wb.WholeBody(tree)
     target = tree.com(q0) + [0.0, 0.03, -0.02]
-    tasks = [wb.FrameTask("l_sole", tree.fk(q0, "l_sole")), wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
-             wb.ComTask(target), wb.PostureTask(q0, cost=1e-6)]
+    tasks = [
+        wb.FrameTask("l_sole", tree.fk(q0, "l_sole")),
+        wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
+        wb.ComTask(target),
+        wb.PostureTask(q0, cost=1e-6),
+    ]
     res = s.solve(q0, tasks, DT)
     assert res.success, res
     assert res.reason == "converged"
@@ -239,16 +258,23 @@ def test_solve_reaches_a_reachable_com_and_keeps_the_feet(tree, q0):
 def test_solve_is_honest_about_an_unreachable_com(urdf, tree, q0):
     soles = list(wb.soles_from_geometry(urdf.geometry).values())
     s = wb.WholeBody(tree, [wb.ComInSupport(soles, margin=0.02)])
-    tasks = [wb.FrameTask("l_sole", tree.fk(q0, "l_sole")), wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
-             wb.ComTask(tree.com(q0) + [0.0, 0.5, 0.0]), wb.PostureTask(q0, cost=1e-6)]
+    tasks = [
+        wb.FrameTask("l_sole", tree.fk(q0, "l_sole")),
+        wb.FrameTask("r_sole", tree.fk(q0, "r_sole")),
+        wb.ComTask(tree.com(q0) + [0.0, 0.5, 0.0]),
+        wb.PostureTask(q0, cost=1e-6),
+    ]
     res = s.solve(q0, tasks, DT, max_iter=300)
     assert not res.success
     assert res.pos_error > 0.1
 
 
 def test_qp_solvers_give_the_same_step(tree, q0):
-    tasks = [wb.FrameTask("l_sole", tree.fk(q0, "l_sole")), wb.ComTask(tree.com(q0) + [0.02, 0.0, 0.0]),
-             wb.PostureTask(q0, cost=1e-3)]
+    tasks = [
+        wb.FrameTask("l_sole", tree.fk(q0, "l_sole")),
+        wb.ComTask(tree.com(q0) + [0.02, 0.0, 0.0]),
+        wb.PostureTask(q0, cost=1e-3),
+    ]
     ref = wb.WholeBody(tree, damping=1e-6).step(q0, tasks, DT)
     other = wb.WholeBody(tree, damping=1e-6, solver="quadprog").step(q0, tasks, DT)
     assert np.max(np.abs(ref - other)) < 1e-7
@@ -261,6 +287,16 @@ def test_fixed_base_tree_works_too():
         q[t.joint_names.index(f"{s}_shoulder_roll")] = 0.6
     target = t.fk(q, "r_hand").copy()
     target[:3, 3] += [0.0, 0.0, 0.03]
-    res = wb.WholeBody(t).solve(q, [wb.FrameTask("r_hand", target, orientation_cost=0.0),
-                                    wb.PostureTask(q, cost=1e-8)], DT)
+    res = wb.WholeBody(t).solve(
+        q, [wb.FrameTask("r_hand", target, orientation_cost=0.0), wb.PostureTask(q, cost=1e-8)], DT
+    )
     assert res.success, res
+
+
+def test_default_ikin_constraints_bring_the_arms_back_from_outside(tree):
+    """At the zero pose the shoulders violate iKin's torso row; the steps bring them inside and keep them there."""
+    q = tree.clip(tree.neutral())
+    s = wb.WholeBody(tree)
+    assert len(s.ikin) == 2 and s.violation(q) > 0.4
+    res = s.solve(q, [wb.PostureTask(q, cost=1e-3)], DT, max_iter=300)
+    assert res.violation <= 1e-9 and res.success, res

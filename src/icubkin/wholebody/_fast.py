@@ -124,10 +124,15 @@ def integrate_floating(q, v, dt, out):
     else:
         E = np.eye(3) + (math.sin(th) / th) * K + ((1.0 - math.cos(th)) / (th * th)) * (K @ K)
     yaw, pitch, roll = q[3], q[4], q[5]
-    cy, sy, cp, sp, cr, sr = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch), math.cos(roll), math.sin(roll)
-    R0 = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                   [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                   [-sp, cp * sr, cp * cr]])
+    cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+    cr, sr = math.cos(roll), math.sin(roll)
+    R0 = np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
     R = E @ R0
     ny = math.atan2(R[1, 0], R[0, 0])
     npitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))

@@ -21,8 +21,16 @@ import numpy as np
 
 from ._fast import integrate_floating, to_velocity_inplace
 
-__all__ = ["BASE_JOINTS", "has_floating_base", "angle_rate_map", "to_velocity", "integrate", "rotation", "so3_exp",
-           "inverse_rate_map"]
+__all__ = [
+    "BASE_JOINTS",
+    "has_floating_base",
+    "angle_rate_map",
+    "to_velocity",
+    "integrate",
+    "rotation",
+    "so3_exp",
+    "inverse_rate_map",
+]
 
 BASE_JOINTS = ("base_x", "base_y", "base_z", "base_yaw", "base_pitch", "base_roll")
 

@@ -26,14 +26,28 @@ import numpy as np
 from .constraints import Constraint
 from .state import State
 
-__all__ = ["Capsule", "read_stl", "fit_capsule", "fit_capsules", "segment_distance", "CollisionAvoidance",
-           "ICUB_CAPSULE_LINKS", "ICUB_COLLISION_PAIRS"]
+__all__ = [
+    "Capsule",
+    "read_stl",
+    "fit_capsule",
+    "fit_capsules",
+    "segment_distance",
+    "CollisionAvoidance",
+    "ICUB_CAPSULE_LINKS",
+    "ICUB_COLLISION_PAIRS",
+]
 
 ICUB_CAPSULE_LINKS = ("chest", "r_forearm", "r_hand", "l_forearm", "l_hand", "r_upper_leg", "l_upper_leg")
 #: hands and forearms against the torso and the other arm; thighs against each other
 ICUB_COLLISION_PAIRS = (
-    ("r_hand", "chest"), ("r_forearm", "chest"), ("l_hand", "chest"), ("l_forearm", "chest"),
-    ("r_hand", "l_hand"), ("r_hand", "l_forearm"), ("r_forearm", "l_hand"), ("r_forearm", "l_forearm"),
+    ("r_hand", "chest"),
+    ("r_forearm", "chest"),
+    ("l_hand", "chest"),
+    ("l_forearm", "chest"),
+    ("r_hand", "l_hand"),
+    ("r_hand", "l_forearm"),
+    ("r_forearm", "l_hand"),
+    ("r_forearm", "l_forearm"),
     ("r_upper_leg", "l_upper_leg"),
 )
 
@@ -59,11 +73,12 @@ def read_stl(path) -> np.ndarray:
     if len(data) >= 84:
         n = struct.unpack_from("<I", data, 80)[0]
         if 84 + 50 * n == len(data):
-            rec = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
-                                count=n, offset=84)
+            rec = np.frombuffer(
+                data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]), count=n, offset=84
+            )
             return rec["v"].reshape(-1, 3).astype(float)
     words = data.decode("ascii", "replace").split()
-    vals = [words[i + 1: i + 4] for i, w in enumerate(words) if w == "vertex"]
+    vals = [words[i + 1 : i + 4] for i, w in enumerate(words) if w == "vertex"]
     return np.array(vals, dtype=float)
 
 
@@ -138,8 +153,14 @@ def _point_jacobian(J: np.ndarray, T: np.ndarray, p: np.ndarray) -> np.ndarray:
 class CollisionAvoidance(Constraint):
     """Keep each pair of capsules at least ``d_min`` [m] apart (see the module docstring)."""
 
-    def __init__(self, capsules: Mapping[str, Capsule], pairs: Sequence[tuple[str, str]] = ICUB_COLLISION_PAIRS,
-                 d_min: float = 0.005, detection: float = 0.1, gain: float = 0.85):
+    def __init__(
+        self,
+        capsules: Mapping[str, Capsule],
+        pairs: Sequence[tuple[str, str]] = ICUB_COLLISION_PAIRS,
+        d_min: float = 0.005,
+        detection: float = 0.1,
+        gain: float = 0.85,
+    ):
         self.capsules = dict(capsules)
         self.pairs = tuple((a, b) for a, b in pairs if a in self.capsules and b in self.capsules)
         self.d_min, self.detection, self.gain = float(d_min), float(detection), float(gain)

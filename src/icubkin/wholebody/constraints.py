@@ -70,7 +70,12 @@ class JointLimits(Constraint):
 
 
 class LinearConstraint(Constraint):
-    """``lower <= A q[names] <= upper``: ``A`` (k, len(names)), bounds (k,) (+-inf for none)."""
+    """``lower <= A q[names] <= upper``: ``A`` (k, len(names)), bounds (k,) (+-inf for none).
+
+    From outside (e.g. iKin's arm constraints at the zero pose), a row asks for a return at no more
+    than half the rate the joints' velocity limits (:mod:`.limits`) allow it, so that the QP stays
+    feasible while the joints come back.
+    """
 
     def __init__(self, A, lower, upper, names: Sequence[str], gain: float = 0.95):
         self.A = np.atleast_2d(np.array(A, dtype=float))
@@ -90,6 +95,9 @@ class LinearConstraint(Constraint):
         if self._robot is not robot:
             G = np.zeros((len(self.A), n))
             G[:, robot.columns(self.names)] = self.A
+            vmax = velocity_limits(robot.joint_names)
+            # the fastest return a row may ask for: half of what the velocity limits allow it
+            self._cap = 0.5 * (np.abs(G) @ np.where(np.isfinite(vmax), vmax, 0.0))
             self._Gfull, self._robot = G, robot
         return self._Gfull
 
@@ -101,8 +109,9 @@ class LinearConstraint(Constraint):
         G = self._G(state.robot, len(state.q))
         a = G @ state.q
         g = self.gain / dt
-        lo = g * (self.lower - a)  # already outside: lo > 0 asks for the way back
-        hi = g * (self.upper - a)
+        # already outside: lo > 0 (hi < 0) asks for the way back, at most at the row's capped rate
+        lo = np.minimum(g * (self.lower - a), self._cap)
+        hi = np.maximum(g * (self.upper - a), -self._cap)
         return G, lo, hi
 
     def violation(self, state):

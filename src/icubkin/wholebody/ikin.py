@@ -60,8 +60,9 @@ def _rows_deg(hw_version: float, shoulder: bool, forearm: bool):
     return rows
 
 
-def ikin_arm_constraints(side: str = "r", hw_version: float = 2.5, frozen: Collection[str] = (),
-                         prefix: str | None = None):
+def ikin_arm_constraints(
+    side: str = "r", hw_version: float = 2.5, frozen: Collection[str] = (), prefix: str | None = None
+):
     """iKin's arm constraints for one arm: ``(A (k, 5), lower (k,), upper (k,), names (5,))`` in radians.
 
     ``lower <= A q[names] <= upper``. ``side`` "r"/"l" names the joints ``r_shoulder_pitch ..
@@ -82,8 +83,9 @@ def ikin_arm_constraints(side: str = "r", hw_version: float = 2.5, frozen: Colle
     return A, lower, upper, names
 
 
-def ikin_constraint(side: str = "r", hw_version: float = 2.5, frozen: Collection[str] = (),
-                    gain: float = 0.95) -> LinearConstraint | None:
+def ikin_constraint(
+    side: str = "r", hw_version: float = 2.5, frozen: Collection[str] = (), gain: float = 0.95
+) -> LinearConstraint | None:
     """:func:`ikin_arm_constraints` as a whole-body constraint (None when no row applies)."""
     A, lo, hi, names = ikin_arm_constraints(side, hw_version, frozen)
     return LinearConstraint(A, lo, hi, names, gain) if len(A) else None

@@ -37,8 +37,9 @@ ICUB_VELOCITY_LIMITS: dict[str, float] = {
 }
 
 
-def velocity_limits(joint_names, table: Mapping[str, float] | None = None,
-                    default: float = DEFAULT_VELOCITY_LIMIT) -> np.ndarray:
+def velocity_limits(
+    joint_names, table: Mapping[str, float] | None = None, default: float = DEFAULT_VELOCITY_LIMIT
+) -> np.ndarray:
     """Per joint velocity limit (nq,) [rad/s or m/s]: ``table`` (the iCub's by default), else ``default``;
     ``inf`` for the floating base's six coordinates."""
     table = ICUB_VELOCITY_LIMITS if table is None else table

@@ -94,8 +94,18 @@ class WholeBody:
         solver: a :data:`.qp.SOLVERS` name (``daqp`` by default).
     """
 
-    def __init__(self, robot, constraints: Sequence[Constraint] = (), *, ikin: bool = True, hw_version: float = 2.5,
-                 vmax=None, damping: float = 1e-6, solver: str = "daqp", limit_gain: float = 0.95):
+    def __init__(
+        self,
+        robot,
+        constraints: Sequence[Constraint] = (),
+        *,
+        ikin: bool = True,
+        hw_version: float = 2.5,
+        vmax=None,
+        damping: float = 1e-6,
+        solver: str = "daqp",
+        limit_gain: float = 0.95,
+    ):
         self.robot = robot
         self.floating = has_floating_base(robot.joint_names)
         self.limits = JointLimits(robot, vmax, gain=limit_gain)
@@ -160,8 +170,9 @@ class WholeBody:
             es.append(-(t.gain / dt) * r[on])
         return np.concatenate(Es), np.concatenate(es)
 
-    def step_info(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (),
-                  hard: Sequence[Task] = ()) -> StepInfo:
+    def step_info(
+        self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (), hard: Sequence[Task] = ()
+    ) -> StepInfo:
         """One step at ``q`` (see the module docstring); never raises for an infeasible QP.
 
         ``hard``: tasks enforced exactly to first order (equality rows ``J v = -gain r / dt``), e.g.
@@ -182,8 +193,9 @@ class WholeBody:
         v2, ok2, msg2 = solve_qp(H2, f2, lb, ub, G, lo, hi, E2, e2, solver=self.solver)
         return StepInfo(v2, True, "") if ok2 else StepInfo(v, True, "secondary level: " + msg2)
 
-    def step(self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (),
-             hard: Sequence[Task] = ()) -> np.ndarray:
+    def step(
+        self, q, tasks: Sequence[Task], dt: float, secondary: Sequence[Task] = (), hard: Sequence[Task] = ()
+    ) -> np.ndarray:
         """The velocity (nv,) of one step (zeros when the QP is infeasible; :meth:`step_info` says)."""
         return self.step_info(q, tasks, dt, secondary, hard).v
 
@@ -197,9 +209,21 @@ class WholeBody:
         return max(c.violation(state) for c in self.constraints)
 
     # --- the loop ----------------------------------------------------------------------------------
-    def solve(self, q0, tasks: Sequence[Task], dt: float = 0.01, *, secondary: Sequence[Task] = (), hard: Sequence[Task] = (),
-              goals: Sequence[Task] | None = None, max_iter: int = 1000, step_tol: float = 1e-7,
-              pos_tol: float = 1e-4, rot_tol: float = 1e-3, check_every: int = 10) -> WholeBodyResult:
+    def solve(
+        self,
+        q0,
+        tasks: Sequence[Task],
+        dt: float = 0.01,
+        *,
+        secondary: Sequence[Task] = (),
+        hard: Sequence[Task] = (),
+        goals: Sequence[Task] | None = None,
+        max_iter: int = 1000,
+        step_tol: float = 1e-7,
+        pos_tol: float = 1e-4,
+        rot_tol: float = 1e-3,
+        check_every: int = 10,
+    ) -> WholeBodyResult:
         """Step from ``q0`` until stationary (``|v| dt < step_tol``) or ``max_iter`` steps.
 
         Every ``check_every`` steps, a slow step (``|v| dt < 1000 step_tol``) with the goals met also

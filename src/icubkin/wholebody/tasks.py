@@ -85,8 +85,15 @@ class Task:
 class FrameTask(Task):
     """Segment ``frame`` at ``target`` (4, 4), world frame; weights per row (vx vy vz wx wy wz)."""
 
-    def __init__(self, frame: str, target, position_cost: float = 1.0, orientation_cost: float = 1.0,
-                 weights=None, gain: float = 1.0):
+    def __init__(
+        self,
+        frame: str,
+        target,
+        position_cost: float = 1.0,
+        orientation_cost: float = 1.0,
+        weights=None,
+        gain: float = 1.0,
+    ):
         self.frame = frame
         self.target = np.array(target, dtype=float)
         w = np.r_[np.full(3, position_cost), np.full(3, orientation_cost)] if weights is None else weights
