@@ -176,13 +176,18 @@ def compare_solvers(ours: Ours, n: int, repeats: int) -> dict:
             t0 = time.perf_counter()
             xs = [solve_qp(*p, solver=name) for p in problems]
             times.append((time.perf_counter() - t0) / len(problems))
-        for (x, ok, _), r in zip(xs, ref):
+        cost = 0.0
+        for (x, ok, _), r, p in zip(xs, ref, problems):
             fails += not ok
             diff = max(diff, float(np.max(np.abs(x - r))))
+            H, f = p[0], p[1]
+            jr, jx = 0.5 * r @ H @ r + f @ r, 0.5 * x @ H @ x + f @ x
+            cost = max(cost, abs(jx - jr) / max(abs(jr), 1e-300))
         out[name] = {
             "min_us": min(times) * 1e6,
             "median_us": statistics.median(times) * 1e6,
             "max_abs_diff_from_daqp": diff,
+            "max_rel_cost_diff": cost,
             "failures": fails,
         }
     return out
@@ -240,16 +245,31 @@ def main(argv=None):
         f"(goal 1e-4); CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
         f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}"
     )
-    full = wb.WholeBody(tree)  # iKin constraints on, gain 0.95 (the module's defaults)
-    t0 = time.perf_counter()
-    for _ in range(200):
-        full.step(q0, ours.tasks, DT)
-    res["ours_with_ikin_step_us"] = (time.perf_counter() - t0) / 200 * 1e6
+    from icubkin.robots.icub.official import icub_urdf_model
+
+    geo = icub_urdf_model("iCubGazeboV2_5", floating_base=True).geometry
+    extra = [
+        wb.ComInSupport(list(wb.soles_from_geometry(geo).values()), 0.02),
+        wb.CollisionAvoidance(wb.fit_capsules(geo)),
+    ]
+    for key, solver in (
+        ("ours_with_ikin_step_us", wb.WholeBody(tree)),
+        ("ours_all_constraints_step_us", wb.WholeBody(tree, extra)),
+    ):
+        solver.step(q0, ours.tasks, DT)
+        t0 = time.perf_counter()
+        for _ in range(200):
+            solver.step(q0, ours.tasks, DT)
+        res[key] = (time.perf_counter() - t0) / 200 * 1e6
+    print(
+        f"icubkin step with iKin's arm constraints {res['ours_with_ikin_step_us']:.0f} us; with iKin, the CoM in the "
+        f"support polygon and 9 capsule pairs {res['ours_all_constraints_step_us']:.0f} us"
+    )
     res["qp_solvers"] = compare_solvers(ours, 100 if a.quick else a.steps, repeats)
     for name, r in res["qp_solvers"].items():
         print(
             f"  QP {name:15s} {r['median_us']:8.1f} us/QP (min {r['min_us']:.1f})  max |v - daqp| "
-            f"{r['max_abs_diff_from_daqp']:.1e}  failures {r['failures']}"
+            f"{r['max_abs_diff_from_daqp']:.1e}  rel. cost diff {r['max_rel_cost_diff']:.1e}  failures {r['failures']}"
         )
     if not a.no_write:
         res["machine"] = platform.platform()

@@ -270,6 +270,8 @@ def test_solve_is_honest_about_an_unreachable_com(urdf, tree, q0):
 
 
 def test_qp_solvers_give_the_same_step(tree, q0):
+    pytest.importorskip("qpsolvers")
+    pytest.importorskip("quadprog")
     tasks = [
         wb.FrameTask("l_sole", tree.fk(q0, "l_sole")),
         wb.ComTask(tree.com(q0) + [0.02, 0.0, 0.0]),

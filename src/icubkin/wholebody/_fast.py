@@ -141,3 +141,84 @@ def integrate_floating(q, v, dt, out):
     out[3] = ny + two_pi * round((yaw - ny) / two_pi)
     out[4] = npitch
     out[5] = nr + two_pi * round((roll - nr) / two_pi)
+
+
+@njit(cache=True)
+def _clamp01(x):
+    return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+
+
+@njit(cache=True)
+def capsule_distances(P1, Q1, r1, P2, Q2, r2, d, X1, X2, U):
+    """Per pair k: segments P1[k]-Q1[k] and P2[k]-Q2[k] (world), radii; writes the surface distance ``d[k]``,
+    the surface points ``X1[k]``, ``X2[k]`` and the unit vector ``U[k]`` between the axes (Ericson's algorithm)."""
+    eps = 1e-14
+    for k in range(P1.shape[0]):
+        d1 = Q1[k] - P1[k]
+        d2 = Q2[k] - P2[k]
+        rr = P1[k] - P2[k]
+        a = d1 @ d1
+        e = d2 @ d2
+        f = d2 @ rr
+        if a <= eps and e <= eps:
+            s = 0.0
+            t = 0.0
+        elif a <= eps:
+            s = 0.0
+            t = _clamp01(f / e)
+        else:
+            c = d1 @ rr
+            if e <= eps:
+                t = 0.0
+                s = _clamp01(-c / a)
+            else:
+                b = d1 @ d2
+                den = a * e - b * b
+                s = _clamp01((b * f - c * e) / den) if den > eps else 0.0
+                t = (b * s + f) / e
+                if t < 0.0:
+                    t = 0.0
+                    s = _clamp01(-c / a)
+                elif t > 1.0:
+                    t = 1.0
+                    s = _clamp01((b - c) / a)
+        c1 = P1[k] + s * d1
+        c2 = P2[k] + t * d2
+        w = c2 - c1
+        dist = math.sqrt(w @ w)
+        if dist > 1e-12:
+            u = w / dist
+        else:
+            u = np.array([0.0, 0.0, 1.0])
+        d[k] = dist - r1[k] - r2[k]
+        X1[k] = c1 + r1[k] * u
+        X2[k] = c2 - r2[k] * u
+        U[k] = u
+
+
+@njit(cache=True)
+def hull_indices(P):
+    """Andrew's monotone chain over ``P`` (n, 2) sorted by x then y: the hull's indices, counter-clockwise."""
+    n = P.shape[0]
+    out = np.empty(2 * n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        while k >= 2:
+            o, a = out[k - 2], out[k - 1]
+            cr = (P[a, 0] - P[o, 0]) * (P[i, 1] - P[o, 1]) - (P[a, 1] - P[o, 1]) * (P[i, 0] - P[o, 0])
+            if cr > 1e-15:
+                break
+            k -= 1
+        out[k] = i
+        k += 1
+    lower = k + 1
+    for i in range(n - 2, -1, -1):
+        while k >= lower:
+            o, a = out[k - 2], out[k - 1]
+            cr = (P[a, 0] - P[o, 0]) * (P[i, 1] - P[o, 1]) - (P[a, 1] - P[o, 1]) * (P[i, 0] - P[o, 0])
+            if cr > 1e-15:
+                break
+            k -= 1
+        out[k] = i
+        k += 1
+    return out[: k - 1]

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._fast import capsule_distances
 from .constraints import Constraint
 from .state import State
 
@@ -168,19 +169,27 @@ class CollisionAvoidance(Constraint):
     def distances(self, state: State) -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray]]:
         """Per pair ``(d, point on a, point on b, u)``, world frame: ``d`` [m] (< 0: overlapping), the
         surface points, and ``u`` the unit vector from a's axis to b's (d grows along it)."""
-        out = []
-        for a, b in self.pairs:
+        d, X1, X2, U = self._distances(state)
+        return [(float(d[k]), X1[k], X2[k], U[k]) for k in range(len(d))]
+
+    def _distances(self, state: State):
+        m = len(self.pairs)
+        P1, Q1, P2, Q2 = (np.empty((m, 3)) for _ in range(4))
+        r1, r2 = np.empty(m), np.empty(m)
+        for k, (a, b) in enumerate(self.pairs):
             ca, cb = self.capsules[a], self.capsules[b]
-            pa, qa = ca.world(state.frame(ca.frame)[1])
-            pb, qb = cb.world(state.frame(cb.frame)[1])
-            dist, xa, xb = segment_distance(pa, qa, pb, qb)
-            u = (xb - xa) / dist if dist > 1e-12 else np.array([0.0, 0.0, 1.0])
-            out.append((dist - ca.radius - cb.radius, xa + ca.radius * u, xb - cb.radius * u, u))
-        return out
+            P1[k], Q1[k] = ca.world(state.frame(ca.frame)[1])
+            P2[k], Q2[k] = cb.world(state.frame(cb.frame)[1])
+            r1[k], r2[k] = ca.radius, cb.radius
+        d, X1, X2, U = np.empty(m), np.empty((m, 3)), np.empty((m, 3)), np.empty((m, 3))
+        capsule_distances(P1, Q1, r1, P2, Q2, r2, d, X1, X2, U)
+        return d, X1, X2, U
 
     def rows(self, state, dt):
         G, lo = [], []
-        for (a, b), (d, xa, xb, n) in zip(self.pairs, self.distances(state)):
+        ds, X1, X2, U = self._distances(state)
+        for k, (a, b) in enumerate(self.pairs):
+            d, xa, xb, n = ds[k], X1[k], X2[k], U[k]
             if d > self.detection:
                 continue
             Ja, Ta = state.frame(self.capsules[a].frame)
@@ -193,5 +202,5 @@ class CollisionAvoidance(Constraint):
         return G_, np.array(lo), np.full(len(lo), np.inf)
 
     def violation(self, state):
-        ds = [d for d, _, _, _ in self.distances(state)]
-        return float(max(0.0, self.d_min - min(ds))) if ds else 0.0
+        ds = self._distances(state)[0]
+        return float(max(0.0, self.d_min - ds.min())) if len(ds) else 0.0

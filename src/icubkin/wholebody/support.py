@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import IcubkinError
+from ._fast import hull_indices
 
 __all__ = [
     "Sole",
@@ -77,21 +78,7 @@ def convex_hull(points) -> np.ndarray:
     P = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)  # sorted by x then y
     if len(P) < 3:
         return P
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list = []
-    for p in P:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-15:
-            lower.pop()
-        lower.append(p)
-    upper: list = []
-    for p in P[::-1]:
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-15:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
+    return P[hull_indices(P)]
 
 
 def support_polygon(soles: Sequence[Sole], poses: Sequence[np.ndarray]) -> np.ndarray:
