@@ -124,3 +124,10 @@ def test_icub_soles_from_the_urdf_boxes():
     poly = sp.support_polygon(list(soles.values()), [tree.fk(q, s.frame) for s in soles.values()])
     margin = sp.stability_margin(tree.com(q), poly)
     assert 0.02 < margin < 0.2  # the standing iCub's CoM is well inside its feet
+
+
+def test_convex_hull_of_degenerate_sets():
+    assert len(sp.convex_hull([[0, 0], [0, 0], [1, 1]])) == 2
+    assert {tuple(p) for p in sp.convex_hull([[0, 0], [1, 1], [2, 2], [1, 1]])} == {(0, 0), (2, 2)}  # collinear
+    H = sp.convex_hull([[0, 0], [1, 0], [1, 0], [0, 1], [0, 1]])
+    assert {tuple(p) for p in H} == {(0, 0), (1, 0), (0, 1)} and len(H) == 3

@@ -75,10 +75,11 @@ def soles_from_geometry(geometry: Mapping, links: Sequence[str] = ("l_foot", "r_
 
 def convex_hull(points) -> np.ndarray:
     """The convex hull (k, 2) of 2D ``points`` (n, 2), counter-clockwise, no repeated or collinear vertex."""
-    P = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)  # sorted by x then y
+    P = np.asarray(points, dtype=float).reshape(-1, 2)
+    P = P[np.lexsort((P[:, 1], P[:, 0]))]  # by x then y; repeated points drop out of the chain
     if len(P) < 3:
-        return P
-    return P[hull_indices(P)]
+        return np.unique(P, axis=0)
+    return P[hull_indices(np.ascontiguousarray(P))]  # collinear points: the two ends
 
 
 def support_polygon(soles: Sequence[Sole], poses: Sequence[np.ndarray]) -> np.ndarray:
