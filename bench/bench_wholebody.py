@@ -9,8 +9,8 @@ The problem (issue 12, section 4), the same for both libraries, read from the sa
 official iCubGazeboV2_5 with a floating base (``icubkin.icub_urdf("iCubGazeboV2_5",
 floating_base=True)``; pinocchio's ``buildModelFromUrdf`` with ``JointModelFreeFlyer`` for pink),
 standing with bent knees, soles on the ground. Tasks: both soles fixed where they are (``l_sole``,
-``r_sole``, full pose, cost 1), the CoM moved 3 cm sideways and 2 cm down (cost 1), a posture task
-on the initial posture (weight 1e-4, i.e. pink cost 1e-2: pink's costs are the square roots of our
+``r_sole``, full pose, weight 100), the CoM moved 3 cm sideways and 2 cm down (cost 1), a posture task
+on the initial posture (weight 1e-5, i.e. pink cost 3.2e-3: pink's costs are the square roots of our
 weights). Hard limits: joint position limits (gain 0.5, pink's default) and the same per-joint
 velocity limits (icubkin.wholebody.limits, written into pinocchio's ``velocityLimit``). Damping
 1e-12 (pink's default). ``dt`` = 0.01 s; each run takes N steps from the same start.
@@ -23,7 +23,7 @@ libraries' runs interleaved, min and median over repeats of the per-step mean.
 Agreement at the end: the CoM and the soles of the two answers (goals: CoM within 1 mm, soles
 within 1e-4 m), each inside the limits. Then the QP solvers on icubkin's QP along the same run:
 time per QP and the largest difference from daqp's answer. Results go to
-``bench/results/wholebody-<date>.json`` unless ``--no-write``.
+``bench/results/wholebody-<date>.json`` unless ``--no-write``; the exit status is 1 when a goal is missed.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ import gc
 import json
 import platform
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -47,7 +48,8 @@ from icubkin.wholebody.qp import SOLVERS, solve_qp
 
 HERE = Path(__file__).resolve().parent
 DT = 0.01
-POSTURE_W = 1e-4
+POSTURE_W = 1e-5
+FOOT_W = 100.0  # the soles held 100 times harder than the CoM (pink cost 10)
 COM_SHIFT = np.array([0.0, 0.03, -0.02])
 
 
@@ -70,14 +72,14 @@ def start_q(tree) -> np.ndarray:
 
 
 class Ours:
-    def __init__(self, tree, q0, limit_gain=0.5, damping=1e-12, solver="daqp"):
+    def __init__(self, tree, q0, limit_gain=0.5, damping=1e-12, solver="daqp", wbody=None):
         self.tree = tree
-        self.wb = wb.WholeBody(tree, ikin=False, damping=damping, limit_gain=limit_gain, solver=solver)
+        self.wb = wbody or wb.WholeBody(tree, ikin=False, damping=damping, limit_gain=limit_gain, solver=solver)
         Tl, Tr = tree.fk(q0, "l_sole"), tree.fk(q0, "r_sole")
         self.com_target = tree.com(q0) + COM_SHIFT
         self.tasks = [
-            wb.FrameTask("l_sole", Tl),
-            wb.FrameTask("r_sole", Tr),
+            wb.FrameTask("l_sole", Tl, FOOT_W, FOOT_W),
+            wb.FrameTask("r_sole", Tr, FOOT_W, FOOT_W),
             wb.ComTask(self.com_target),
             wb.PostureTask(q0, cost=POSTURE_W),
         ]
@@ -110,7 +112,7 @@ class Pink:
         conf = pink.Configuration(model, self.data, self.q0)
         self.tasks = []
         for f in ("l_sole", "r_sole"):
-            t = FrameTask(f, position_cost=1.0, orientation_cost=1.0)
+            t = FrameTask(f, position_cost=np.sqrt(FOOT_W), orientation_cost=np.sqrt(FOOT_W))
             t.set_target_from_configuration(conf)
             self.tasks.append(t)
         com = ComTask(cost=1.0)
@@ -176,13 +178,15 @@ def compare_solvers(ours: Ours, n: int, repeats: int) -> dict:
             t0 = time.perf_counter()
             xs = [solve_qp(*p, solver=name) for p in problems]
             times.append((time.perf_counter() - t0) / len(problems))
-        cost = 0.0
+        js = []
         for (x, ok, _), r, p in zip(xs, ref, problems):
             fails += not ok
             diff = max(diff, float(np.max(np.abs(x - r))))
             H, f = p[0], p[1]
-            jr, jx = 0.5 * r @ H @ r + f @ r, 0.5 * x @ H @ x + f @ x
-            cost = max(cost, abs(jx - jr) / max(abs(jr), 1e-300))
+            js.append((0.5 * r @ H @ r + f @ r, 0.5 * x @ H @ x + f @ x))
+        # the objective's gap relative to daqp's, over the QPs whose optimum is not ~0 (late steps near rest)
+        big = max(abs(jr) for jr, _ in js)
+        cost = max(abs(jx - jr) / abs(jr) for jr, jx in js if abs(jr) >= 1e-3 * big)
         out[name] = {
             "min_us": min(times) * 1e6,
             "median_us": statistics.median(times) * 1e6,
@@ -242,7 +246,8 @@ def main(argv=None):
     )
     print(
         f"after {a.steps} steps: |CoM - pink's| {res['com_diff_m']:.2e} m (goal 1e-3), soles {feet_diff:.2e} m "
-        f"(goal 1e-4); CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
+        f"(goal 1e-4); soles' drift from their targets {feet_err_ours:.1e} m;\n"
+        f"  CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
         f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}"
     )
     from icubkin.robots.icub.official import icub_urdf_model
@@ -252,15 +257,14 @@ def main(argv=None):
         wb.ComInSupport(list(wb.soles_from_geometry(geo).values()), 0.02),
         wb.CollisionAvoidance(wb.fit_capsules(geo)),
     ]
-    for key, solver in (
-        ("ours_with_ikin_step_us", wb.WholeBody(tree)),
-        ("ours_all_constraints_step_us", wb.WholeBody(tree, extra)),
-    ):
-        solver.step(q0, ours.tasks, DT)
-        t0 = time.perf_counter()
-        for _ in range(200):
-            solver.step(q0, ours.tasks, DT)
-        res[key] = (time.perf_counter() - t0) / 200 * 1e6
+    variants = {
+        "ours_with_ikin_step_us": wb.WholeBody(tree, damping=1e-12, limit_gain=0.5),
+        "ours_all_constraints_step_us": wb.WholeBody(tree, extra, damping=1e-12, limit_gain=0.5),
+    }
+    for key, solver in variants.items():  # the same run, with more constraints
+        run = Ours(tree, q0, wbody=solver)
+        run.run(5)
+        res[key] = min(per_step(run.run, a.steps, max(1, repeats // 3))) * 1e6
     print(
         f"icubkin step with iKin's arm constraints {res['ours_with_ikin_step_us']:.0f} us; with iKin, the CoM in the "
         f"support polygon and 9 capsule pairs {res['ours_all_constraints_step_us']:.0f} us"
@@ -279,5 +283,16 @@ def main(argv=None):
     return res
 
 
+def goals_met(res: dict) -> bool:
+    """The issue's goals: <= 0.5x pink's time per step, the same CoM (1 mm) and soles (1e-4 m), limits kept."""
+    return bool(
+        res["ratio_min"] <= 0.5
+        and res["com_diff_m"] <= 1e-3
+        and res["feet_diff_m"] <= 1e-4
+        and res["limits_violation_ours"] <= 1e-9
+        and res["limits_violation_pink"] <= 1e-9
+    )
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(0 if goals_met(main()) else 1)
