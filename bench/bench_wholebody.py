@@ -20,7 +20,9 @@ One step is what a control loop pays: for pink ``solve_ik(configuration, tasks, 
 for icubkin ``WholeBody.step(q, tasks, dt)`` then ``WholeBody.integrate``. Timing: the two
 libraries' runs interleaved, min and median over repeats of the per-step mean.
 
-Agreement at the end: the CoM and the soles of the two answers (goals: CoM within 1 mm, soles
+mink (MuJoCo) runs the same problem too when it is installed (fewer repeats; its ratio is printed).
+
+Agreement at the end: the CoM and the soles of the answers (goals: CoM within 1 mm, soles
 within 1e-4 m), each inside the limits. Then the QP solvers on icubkin's QP along the same run:
 time per QP and the largest difference from daqp's answer. Results go to
 ``bench/results/wholebody-<date>.json`` unless ``--no-write``; the exit status is 1 when a goal is missed.
@@ -148,6 +150,59 @@ class Pink:
         return c, feet, viol
 
 
+class Mink:
+    """The same problem in mink (MuJoCo): the URDF loaded with its fixed links kept as bodies, a free joint on
+    ``root_link``; tasks and limits as for pink."""
+
+    def __init__(self, tree, q0, vmax):
+        import mink
+        import mujoco
+
+        from icubkin.wholebody.base import rotation as _rot
+
+        self.mink, self.mujoco = mink, mujoco
+        path = icub_urdf_file("iCubGazeboV2_5")
+        txt = path.read_text().replace("package://iCub/", str(path.parents[2]) + "/")
+        i = txt.index(">", txt.index("<robot")) + 1
+        txt = txt[:i] + '<mujoco><compiler fusestatic="false" discardvisual="true"/></mujoco>' + txt[i:]
+        spec = mujoco.MjSpec.from_string(txt)
+        spec.worldbody.first_body().add_freejoint()
+        self.model = m = spec.compile()
+        names = tree.joint_names
+        qm = np.zeros(m.nq)
+        qm[:3] = q0[:3]
+        mujoco.mju_mat2Quat(qm[3:7], _rot(*q0[3:6]).ravel())
+        for j in range(1, m.njnt):
+            qm[m.jnt_qposadr[j]] = q0[names.index(m.joint(j).name)]
+        self.q0 = qm
+        conf = mink.Configuration(m, qm)
+        self.tasks = []
+        for f in ("l_sole", "r_sole"):
+            t = mink.FrameTask(f, "body", position_cost=np.sqrt(FOOT_W), orientation_cost=np.sqrt(FOOT_W))
+            t.set_target_from_configuration(conf)
+            self.tasks.append(t)
+        com = mink.ComTask(cost=1.0)
+        com.set_target(tree.com(q0) + COM_SHIFT)
+        post = mink.PostureTask(m, cost=np.sqrt(POSTURE_W))
+        post.set_target(qm)
+        self.tasks += [com, post]
+        vel = {m.joint(j).name: vmax[names.index(m.joint(j).name)] for j in range(1, m.njnt)}
+        self.limits = [mink.ConfigurationLimit(m, gain=0.5), mink.VelocityLimit(m, vel)]
+
+    def run(self, n):
+        conf = self.mink.Configuration(self.model, self.q0.copy())
+        solve_ik, tasks, limits = self.mink.solve_ik, self.tasks, self.limits
+        for _ in range(n):
+            v = solve_ik(conf, tasks, DT, solver="daqp", damping=1e-12, limits=limits)
+            conf.integrate_inplace(v, DT)
+        return conf
+
+    def report(self, conf):
+        d, m = conf.data, self.model
+        feet = {f: d.xpos[m.body(f).id].copy() for f in ("l_sole", "r_sole")}
+        return d.subtree_com[1].copy(), feet
+
+
 def per_step(run, n, repeats):
     out = []
     for _ in range(repeats):
@@ -215,6 +270,10 @@ def main(argv=None):
         t_ours += per_step(ours.run, a.steps, 1)
         t_pink += per_step(pink.run, a.steps, 1)
     q_ours, q_pink = ours.run(a.steps), pink.run(a.steps)
+    try:
+        mink_ = Mink(tree, q0, ours.wb.limits.vmax)
+    except ImportError:
+        mink_ = None
 
     c_pink, feet_pink, viol_pink = pink.report(q_pink)
     c_ours = tree.com(q_ours)
@@ -250,6 +309,19 @@ def main(argv=None):
         f"  CoM error ours {res['com_error_ours_m']:.2e}, pink {res['com_error_pink_m']:.2e} m; "
         f"limit violation ours {res['limits_violation_ours']:.1e}, pink {viol_pink:.1e}"
     )
+    if mink_ is not None:
+        mink_.run(5)
+        t_mink = per_step(mink_.run, a.steps, max(1, repeats // 3))
+        c_mink, feet_mink = mink_.report(mink_.run(a.steps))
+        res["mink_step_us"] = {"min": min(t_mink) * 1e6, "median": statistics.median(t_mink) * 1e6}
+        res["ratio_mink_min"] = min(t_ours) / min(t_mink)
+        res["com_diff_mink_m"] = float(np.linalg.norm(c_ours - c_mink))
+        res["feet_diff_mink_m"] = max(float(np.linalg.norm(feet_ours[f][:3, 3] - feet_mink[f])) for f in feet_ours)
+        print(
+            f"mink {res['mink_step_us']['median']:.0f} us (min {res['mink_step_us']['min']:.0f}) per step: ratio "
+            f"{res['ratio_mink_min']:.3f} (min); |CoM - mink's| {res['com_diff_mink_m']:.1e} m, soles "
+            f"{res['feet_diff_mink_m']:.1e} m"
+        )
     from icubkin.robots.icub.official import icub_urdf_model
 
     geo = icub_urdf_model("iCubGazeboV2_5", floating_base=True).geometry
