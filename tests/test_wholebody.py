@@ -302,3 +302,18 @@ def test_default_ikin_constraints_bring_the_arms_back_from_outside(tree):
     assert len(s.ikin) == 2 and s.violation(q) > 0.4
     res = s.solve(q, [wb.PostureTask(q, cost=1e-3)], DT, max_iter=300)
     assert res.violation <= 1e-9 and res.success, res
+
+
+def test_a_chain_works_too():
+    """A Chain (the right arm from the chest) with its tip task; iKin's rows apply to its five arm joints."""
+    t = icubkin.icub_urdf("iCubGazeboV2_5")
+    arm = t.chain("r_hand", "chest")
+    s = wb.WholeBody(arm)
+    assert len(s.ikin) == 1
+    q = arm.clip(arm.neutral())
+    q[arm.joint_names.index("r_shoulder_roll")] = 0.6
+    target = arm.fk(q).copy()
+    target[:3, 3] += [0.02, 0.0, 0.03]
+    res = s.solve(q, [wb.FrameTask(arm.segment_names[-1], target, orientation_cost=0.0)], DT)
+    assert res.success, res
+    assert np.linalg.norm(arm.fk(res.q)[:3, 3] - target[:3, 3]) < 1e-4

@@ -114,10 +114,11 @@ class WholeBody:
         self.damping = float(damping)
         self.solver = solver
         self.nv = robot.nq
+        self._bounds: dict = {}  # per frame evaluators, shared by the steps' states
 
     def state(self, q) -> State:
         """The kinematic quantities at ``q`` (shared by tasks and constraints within a step)."""
-        return State(self.robot, q, self.floating)
+        return State(self.robot, q, self.floating, self._bounds)
 
     # --- the QP ------------------------------------------------------------------------------------
     def _cost(self, state: State, tasks: Sequence[Task], dt: float):

@@ -8,19 +8,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kinematics import com_jacobian
+from ..kinematics import bound, com_jacobian
 from .base import has_floating_base, to_velocity
 
 __all__ = ["State"]
 
 
 class State:
-    """``q`` of ``robot`` (a Tree or Chain) with memoised frame poses, Jacobians and the CoM."""
+    """``q`` of ``robot`` (a Tree or Chain) with memoised frame poses, Jacobians and the CoM.
 
-    __slots__ = ("robot", "q", "floating", "_frames", "_com")
+    Frames are segment names; for a Chain, its base frame is the world frame here.
+    """
 
-    def __init__(self, robot, q: np.ndarray, floating: bool | None = None):
+    __slots__ = ("robot", "q", "floating", "_frames", "_com", "_bounds")
+
+    def __init__(self, robot, q: np.ndarray, floating: bool | None = None, bounds: dict | None = None):
+        """``bounds``: a dict this state may fill with the per-frame evaluators (keep one per robot to reuse)."""
         self.robot = robot
+        self._bounds = {} if bounds is None else bounds
         self.q = np.ascontiguousarray(q, dtype=float)
         self.floating = has_floating_base(robot.joint_names) if floating is None else floating
         self._frames: dict = {}
@@ -31,7 +36,11 @@ class State:
         the frame's origin) and the pose of segment ``name``, world frame."""
         hit = self._frames.get(name)
         if hit is None:
-            J, T = self.robot.jacobian(self.q, name, with_pose=True)  # a fresh array each call
+            b = self._bounds.get(name)
+            if b is None:
+                model = self.robot.model
+                b = self._bounds[name] = bound(model.path(name))
+            J, T = b.jacobian(self.q, True)  # a fresh array each call
             if self.floating:
                 to_velocity(J, self.q)
             hit = self._frames[name] = (J, T)
