@@ -317,3 +317,18 @@ def test_a_chain_works_too():
     res = s.solve(q, [wb.FrameTask(arm.segment_names[-1], target, orientation_cost=0.0)], DT)
     assert res.success, res
     assert np.linalg.norm(arm.fk(res.q)[:3, 3] - target[:3, 3]) < 1e-4
+
+
+def test_tree_integrate_forwards_to_the_whole_body_integration():
+    import icubkin
+    from icubkin import wholebody as wb
+
+    rng = np.random.default_rng(3)
+    fixed = icubkin.icub()
+    q, v = fixed.clip(fixed.neutral()), rng.normal(size=fixed.nq)
+    assert np.array_equal(fixed.integrate(q, v, 0.01), q + v * 0.01)
+    floating = icubkin.icub(floating_base=True)
+    q, v = floating.clip(floating.neutral()), rng.normal(size=floating.nq)
+    moved = floating.integrate(q, v, 0.01)
+    assert np.array_equal(moved, wb.integrate(q, v, 0.01, floating_base=True))
+    assert not np.allclose(moved[:6], q[:6] + v[:6] * 0.01)  # the base moves on SE(3), not by the angle rates

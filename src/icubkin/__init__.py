@@ -34,6 +34,7 @@ from .model.view import Evaluation as _Evaluation
 from .model.view import register as _register
 from .robots.icub import icub
 from .robots.icub.official import icub_urdf
+from .wholebody.base import integrate as _wholebody_integrate
 
 # the free functions behind the friendly views (model/view.py says why they are wired here)
 _register(
@@ -47,6 +48,7 @@ _register(
         mass=_kinematics.mass,
         com=_kinematics.com,
         com_jacobian=_kinematics.com_jacobian,
+        integrate=_wholebody_integrate,
     )
 )
 

@@ -86,6 +86,16 @@ def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
         tree.ik(goals, q)
         tree.ik(goals, q, method="nr_jl")
 
+    def whole_body() -> None:
+        from icubkin import wholebody as wb
+
+        body = with_official_masses(icubkin.icub(floating_base=True), "seed")  # floating base, with masses
+        q = body.clip(body.neutral())
+        solver = wb.WholeBody(body, [])
+        tasks = [wb.ComTask(body.com(q)), wb.FrameTask("r_hand", body.fk(q, "r_hand")), wb.PostureTask(q, cost=1e-6)]
+        v = solver.step(q, tasks, dt=0.01)
+        body.integrate(q, v, 0.01)
+
     return [
         ("FK, Jacobians: 10-joint arm", lambda: chain_calls(arm10)),
         ("FK, Jacobians: 7-joint arm", lambda: chain_calls(arm7)),
@@ -93,6 +103,7 @@ def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
         ("IK: 7-joint arm", lambda: chain_ik(arm7)),
         ("velocity IK", lambda: velocity(arm10)),
         ("the whole tree", tree_calls),
+        ("whole-body step", whole_body),
     ]
 
 

@@ -314,3 +314,12 @@ class Tree(_names.JointSet):
         """d com / d q: ``q`` (..., nq) -> (..., 3, nq) [m per rad or m], base frame; see
         :func:`icubkin.kinematics.com_jacobian`."""
         return evaluation().com_jacobian(self.model, q)
+
+    def integrate(self, q, v, dt: float) -> np.ndarray:
+        """``q`` (nq,) moved by the velocity ``v`` (nq,) [rad/s, m/s] held for ``dt`` [s].
+
+        With a floating base, ``v[0:6]`` is the root's (linear, angular) velocity in the world frame
+        and the root moves on SO(3) x R^3; joints move by ``v dt``
+        (:func:`icubkin.wholebody.integrate`, the velocity a whole-body ``step`` returns).
+        """
+        return evaluation().integrate(q, v, dt, floating_base=self.floating_base)

@@ -30,6 +30,7 @@ class Evaluation(NamedTuple):
     mass: Callable[..., Any]
     com: Callable[..., Any]
     com_jacobian: Callable[..., Any]
+    integrate: Callable[..., Any]
 
 
 _registered: list[Evaluation] = []
