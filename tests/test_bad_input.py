@@ -473,3 +473,92 @@ def test_check_limits_names_the_joint(robot):
     q[col] = robot.lower[col] - 0.1
     with raises(JointLimitError, r"joint 'r_elbow'"):
         robot.check_limits(q)
+
+
+# --- found by the fuzz test (tests/test_fuzz.py, issue 11): each once raised a bare Python error or gave NaN ------
+
+from icubkin import spatial  # noqa: E402
+from icubkin.errors import ArgumentTypeError, InvalidFrameError, ShapeError  # noqa: E402
+
+N = CHAIN.nq
+FOUND = [
+    # (call, error class, message): before the fix, the comment's exception or answer
+    (lambda: CHAIN.fk([10**400] * N), NonFiniteError, r"q holds an integer too large for a float64"),  # OverflowError
+    (lambda: CHAIN.ik(TARGET, [10**400] * N), NonFiniteError, r"q0 holds an integer too large"),  # OverflowError
+    (lambda: CHAIN.clip(np.zeros(N + 1)), ShapeError, rf"q must have shape \(\.\.\., {N}\)"),  # numpy ValueError
+    (lambda: CHAIN.clip(np.full(N, nan)), NonFiniteError, r"q holds NaN"),  # NaN returned
+    (lambda: CHAIN.clip("abc"), DTypeError, r"q must hold real numbers"),  # ValueError
+    (lambda: TREE.clip([None] * TREE.nq), DTypeError, r"q holds None"),  # NaN returned (Model.clip)
+    (lambda: ROBOT.embed(Q0, CHAIN.joint_names, q=np.full(ROBOT.nq, nan)), NonFiniteError, r"q holds NaN"),  # NaN
+    (
+        lambda: ROBOT.embed(np.zeros((2, N)), CHAIN.joint_names, q=np.zeros((3, ROBOT.nq))),
+        ShapeError,
+        r"do not broadcast",
+    ),
+    (lambda: ROBOT.embed(Q0[:1], "r_elbow"), ArgumentTypeError, r"got the string 'r_elbow' \(write \['r_elbow'\]\)"),
+    (lambda: ROBOT.columns(3), ArgumentTypeError, r"joint names must be a list of names, got int"),  # TypeError
+    (lambda: CHAIN.check_limits(Q0, tol="x"), ModelError, r"tol must be a real number"),  # UFuncTypeError
+    (lambda: CHAIN.check_limits(Q0, tol=nan), ModelError, r"tol must be finite and >= 0"),  # every joint "outside"
+    (lambda: CHAIN.check_limits(np.full(N, nan)), NonFiniteError, r"q holds NaN"),  # JointLimitError "= nan"
+    (lambda: CHAIN.q_from_dict({"r_elbow": "x"}), DTypeError, r"joint 'r_elbow' must hold real numbers"),  # ValueError
+    (lambda: CHAIN.q_from_dict({"r_elbow": [1, 2]}), ShapeError, r"joint 'r_elbow' must be one number"),  # TypeError
+    (lambda: CHAIN.q_from_dict({}, default=nan), NonFiniteError, r"default holds NaN"),  # NaN returned
+    (lambda: CHAIN.q_from_dict({}, default=[1, 2]), ShapeError, rf"default must be a number or {N} values"),
+    (lambda: CHAIN.q_from_dict([1, 2]), ArgumentTypeError, r"expected \{joint name: value\}, got list"),
+    (lambda: CHAIN.sample_q(3, seed=-1), ModelError, r"seed must be >= 0"),  # numpy ValueError
+    (lambda: CHAIN.sample_q(3, seed="x"), ModelError, r"seed must be an integer"),  # TypeError
+    (lambda: ROBOT.q_to_dict("x" * ROBOT.nq), DTypeError, r"q must hold real numbers"),  # ValueError
+    (lambda: CHAIN.ik(TARGET, Q0, joint_weights={"r_elbow": [1, 2]}), ShapeError, r"must be one number"),  # TypeError
+    (lambda: CHAIN.ik(TARGET, Q0, frozen=3), ArgumentTypeError, r"frozen must be a list of names, got int"),
+    (lambda: CHAIN.ik(TARGET, Q0, frozen="r_elbow"), ArgumentTypeError, r"frozen .* got the string"),  # 'r' unknown
+    (lambda: CHAIN.ik(TARGET, Q0, max_iter=2**70), ModelError, r"max_iter must be <= 2147483647"),  # OverflowError
+    (lambda: CHAIN.ik(TARGET, Q0, method="nr", max_iter=2**40), ModelError, r"max_iter must be <= "),  # a 10^12 loop
+    (lambda: CHAIN.ik(TARGET, Q0, method="nr", velocity={"bogus": 1}), UnknownNameError, r"velocity option 'bogus'"),
+    (lambda: CHAIN.ik(TARGET, Q0, method="nr", velocity=3), ArgumentTypeError, r"velocity must be a dict"),
+    (lambda: ROBOT.ik({"r_hand": TARGET}, method="nr_jl", velocity={"lam": "x"}), ModelError, r"lam must be a real"),
+    (lambda: ROBOT.ik({"r_hand": TARGET}, np.zeros(ROBOT.nq + 1), method="nr_jl"), ShapeError, r"q0 must have shape"),
+    (lambda: CHAIN.ik(TARGET, data=3), ArgumentTypeError, r"data must be an icubkin.Data, got int"),  # AttributeError
+    (lambda: icubkin.fk(CHAIN_MODEL, Q0, data=3), ArgumentTypeError, r"data must be an icubkin.Data"),
+    (lambda: icubkin.Data(3), ArgumentTypeError, r"Data takes a compiled Model"),  # AttributeError
+    (lambda: icubkin.fk(CHAIN, Q0), ArgumentTypeError, r"expected a compiled Model .* got Chain"),  # AttributeError
+    (lambda: icubkin.fk_all(3, Q0), ArgumentTypeError, r"expected a compiled Model"),
+    (lambda: icubkin.compile(3), ArgumentTypeError, r"compile takes a Chain or a Tree, got int"),  # bare TypeError
+    (lambda: ROBOT.fk(QT0, ["r_hand"]), ArgumentTypeError, r"tip must be a segment name"),  # unhashable list
+    (lambda: icubkin.fk(TREE, QT0, ["r_hand"]), ArgumentTypeError, r"tip must be a segment name"),
+    # a target 1e300 m away: the KDL methods returned an infinite pos_error (the squared norm overflowed)
+    (lambda: CHAIN.ik(spatial.translation(1e300, 0, 0), Q0, method="nr"), InvalidFrameError, r"beyond 1e\+09 m"),
+    (lambda: CHAIN.ik(spatial.translation(0, 0, 1e155), Q0, method="lma"), InvalidFrameError, r"translation 1e\+155"),
+    # weights whose product overflows: numpy's LinAlgError "SVD did not converge"
+    (
+        lambda: CHAIN.ik_velocity(Q0, TWIST, joint_weights=np.full(N, 1e300), task_weights=np.full(6, 1e300)),
+        NonFiniteError,
+        r"weighted Jacobian Wx J Wq overflows",
+    ),
+    (lambda: spatial.rot_x("x"), DTypeError, r"angle must hold real numbers"),  # ValueError
+    (lambda: spatial.to_rpy(1.0), ShapeError, r"must have shape \(\.\.\., 4, 4\) or \(\.\.\., 3, 3\)"),  # IndexError
+    (lambda: spatial.to_quat(np.zeros((4, 4))), InvalidFrameError, r"rotation: Non-positive determinant"),  # ValueError
+    (lambda: spatial.from_quat([0, 0, 0, 0]), InvalidFrameError, r"quaternion: Found zero norm"),  # ValueError
+    (lambda: spatial.inverse(np.full((4, 4), nan)), NonFiniteError, r"frame holds NaN"),  # NaN returned
+    (lambda: spatial.compose(), ShapeError, r"compose needs at least one frame"),  # IndexError
+    (lambda: spatial.compose(np.eye(4), 1.0), ShapeError, r"frame must have shape"),  # ValueError from matmul
+    (lambda: spatial.diff(np.eye(4), np.eye(4), 0), ModelError, r"dt must be finite and > 0"),  # NaN returned
+    (lambda: spatial.check_frame(np.eye(4), tol="x"), ModelError, r"tol must be a real number"),  # TypeError
+    (lambda: spatial.frame(np.eye(3)[None].repeat(2, 0), np.zeros((3, 3))), ShapeError, r"do not broadcast"),
+    (lambda: spatial.rot_axis(np.ones((0, 3)), [1.0, 2.0]), ShapeError, r"do not broadcast"),  # ValueError
+    (lambda: icubkin.load_urdf("\x00\xff"), UrdfError, r"not a file path, nor XML text"),  # ValueError (NUL)
+    (lambda: icubkin.read_urdf("<?xml version='1.0' encoding='bogus'?><robot/>"), UrdfError, r"cannot be parsed"),
+]
+
+
+@pytest.mark.parametrize("k", range(len(FOUND)))
+def test_what_the_fuzz_found(k):
+    call, cls, match = FOUND[k]
+    with raises(cls, match):
+        call()
+
+
+def test_a_huge_axis_is_a_direction_not_zero():
+    # |axis| overflowed to inf, so axis/|axis| was 0 and the rotation silently the identity
+    np.testing.assert_allclose(spatial.rot_axis([0, 0, 1e300], 0.5), spatial.rot_z(0.5), atol=1e-15)
+    with raises(ShapeError, r"axis must be a non-zero vector"):
+        spatial.rot_axis([0, 0, 1e-13], 0.5)

@@ -15,6 +15,8 @@ __all__ = [
     "IcubkinError",
     "ShapeError",
     "DTypeError",
+    "ArgumentTypeError",
+    "MemoryLimitError",
     "NonFiniteError",
     "InvalidFrameError",
     "UnknownNameError",
@@ -36,6 +38,22 @@ class ShapeError(IcubkinError, ValueError):
 
 class DTypeError(IcubkinError, TypeError):
     """An array of the wrong kind of values: complex, strings, or objects such as ``None``."""
+
+
+class ArgumentTypeError(IcubkinError, TypeError):
+    """An argument of the wrong kind of object: not a model where a model is needed, a string where names are."""
+
+
+class MemoryLimitError(IcubkinError, MemoryError):
+    """An answer too large for the memory available; the message gives both sizes and the way out.
+
+    Attributes:
+        needed: bytes the call would allocate; available: bytes the system reported available.
+    """
+
+    def __init__(self, message: str, needed: int, available: int | None):
+        self.needed, self.available = int(needed), available
+        super().__init__(message)
 
 
 class NonFiniteError(IcubkinError, ValueError):

@@ -21,7 +21,7 @@ from numba import njit
 from scipy.spatial.transform import Rotation
 
 from .errors import InvalidFrameError, NonFiniteError, ShapeError
-from .options import real_array
+from .options import non_negative, positive, real_array
 
 __all__ = [
     "frame",
@@ -42,11 +42,12 @@ __all__ = [
     "to_axis_angle",
     "diff",
     "check_frame",
+    "MAX_TRANSLATION",
 ]
 
 
 def _arr(x, name: str = "value") -> np.ndarray:
-    a = np.asarray(x, dtype=np.float64)
+    a = real_array(x, name)
     if not np.all(np.isfinite(a)):
         raise NonFiniteError(f"{name} holds NaN or infinity")
     return a
@@ -66,7 +67,10 @@ def frame(rotation=None, position=None) -> np.ndarray:
     p = np.zeros(3) if position is None else _arr(position, "position")
     _trailing(R, (3, 3), "rotation")
     _trailing(p, (3,), "position")
-    batch = np.broadcast_shapes(R.shape[:-2], p.shape[:-1])
+    try:
+        batch = np.broadcast_shapes(R.shape[:-2], p.shape[:-1])
+    except ValueError:
+        raise ShapeError(f"rotation {R.shape} and position {p.shape} batch shapes do not broadcast") from None
     T = np.zeros(batch + (4, 4))
     T[..., :3, :3] = R
     T[..., :3, 3] = p
@@ -76,7 +80,31 @@ def frame(rotation=None, position=None) -> np.ndarray:
 
 def translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
     """A pure translation frame; ``x, y, z`` in metres, scalars or arrays of one shape."""
-    return frame(position=np.stack(np.broadcast_arrays(*map(np.asarray, (x, y, z))), axis=-1))
+    xyz = [_arr(v, name) for v, name in zip((x, y, z), "xyz")]
+    return frame(position=np.stack(_broadcast(*xyz), axis=-1))
+
+
+def _broadcast(*arrays: np.ndarray) -> list[np.ndarray]:
+    try:
+        return list(np.broadcast_arrays(*arrays))
+    except ValueError:
+        raise ShapeError(f"shapes {[a.shape for a in arrays]} do not broadcast") from None
+
+
+def _rotations(T, name: str = "frame") -> np.ndarray:
+    """The rotations (..., 3, 3) of frames (..., 4, 4) or rotations (..., 3, 3), checked finite."""
+    a = _arr(T, name)
+    if a.ndim < 2 or a.shape[-2:] not in ((3, 3), (4, 4)):
+        raise ShapeError(f"{name} must have shape (..., 4, 4) or (..., 3, 3), got {a.shape}")
+    return a[..., :3, :3]
+
+
+def _scipy(make, what: str):
+    """``make()``, a scipy Rotation conversion; its ValueError (no rotation) as InvalidFrameError."""
+    try:
+        return make()
+    except ValueError as exc:
+        raise InvalidFrameError(f"{what}: {exc}") from None
 
 
 def _rot(angle, i: int, j: int) -> np.ndarray:
@@ -112,10 +140,16 @@ def rot_axis(axis, angle) -> np.ndarray:
     """Rotation about the unit vector ``axis`` (..., 3) by ``angle`` [rad] (Rodrigues)."""
     a = _arr(axis, "axis")
     _trailing(a, (3,), "axis")
+    scale = np.abs(a).max(axis=-1, keepdims=True)  # scaled first: |axis| of a huge axis overflows
+    a = a / np.where(scale > 0, scale, 1.0)
     n = np.linalg.norm(a, axis=-1, keepdims=True)
-    if np.any(n < 1e-12):
+    if np.any(n * scale < 1e-12):
         raise ShapeError("axis must be a non-zero vector")
-    rv = a / n * _arr(angle, "angle")[..., None]
+    t = _arr(angle, "angle")[..., None]
+    try:
+        rv = a / n * t
+    except ValueError:
+        raise ShapeError(f"axis {a.shape} and angle {t.shape[:-1]} batch shapes do not broadcast") from None
     return frame(Rotation.from_rotvec(rv.reshape(-1, 3)).as_matrix().reshape(rv.shape[:-1] + (3, 3)))
 
 
@@ -125,7 +159,7 @@ def dh(a, alpha, d, theta) -> np.ndarray:
     ``T = Rz(theta) Tz(d) Tx(a) Rx(alpha)`` (the seed's eq. 3.2); ``a, d`` in
     metres, ``alpha, theta`` in radians; arrays broadcast. Returns ``(..., 4, 4)``.
     """
-    a, alpha, d, theta = np.broadcast_arrays(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
+    a, alpha, d, theta = _broadcast(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
     ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
     T = np.zeros(a.shape + (4, 4))
     T[..., 0, :] = np.stack([ct, -st * ca, st * sa, a * ct], axis=-1)
@@ -141,13 +175,13 @@ def dh_modified(a, alpha, d, theta) -> np.ndarray:
     ``T = Rx(alpha) Tx(a) Rz(theta) Tz(d)``; ``a, alpha`` belong to the previous
     link (Craig's ``a_{i-1}, alpha_{i-1}``). Units and shapes as :func:`dh`.
     """
-    a, alpha, d, theta = np.broadcast_arrays(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
+    a, alpha, d, theta = _broadcast(*(_arr(v, "DH parameter") for v in (a, alpha, d, theta)))
     return rot_x(alpha) @ translation(a, 0.0 * a, 0.0 * a) @ rot_z(theta) @ translation(0.0 * d, 0.0 * d, d)
 
 
 def inverse(T) -> np.ndarray:
     """Inverse of rigid frames ``(..., 4, 4)``: ``[R^T, -R^T p]``."""
-    T = np.asarray(T, dtype=np.float64)
+    T = _arr(T, "frame")
     _trailing(T, (4, 4), "frame")
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
     out = np.zeros_like(T)
@@ -158,15 +192,23 @@ def inverse(T) -> np.ndarray:
 
 
 def compose(*frames) -> np.ndarray:
-    """Product ``frames[0] @ frames[1] @ ...`` with broadcasting batch axes."""
-    out = np.asarray(frames[0], dtype=np.float64)
-    for f in frames[1:]:
-        out = out @ np.asarray(f, dtype=np.float64)
+    """Product ``frames[0] @ frames[1] @ ...`` (each (..., 4, 4)) with broadcasting batch axes."""
+    if not frames:
+        raise ShapeError("compose needs at least one frame")
+    arrs = [_arr(f, "frame") for f in frames]
+    for a in arrs:
+        _trailing(a, (4, 4), "frame")
+    out = arrs[0]
+    for f in arrs[1:]:
+        try:
+            out = out @ f
+        except ValueError:
+            raise ShapeError(f"frames of batch shapes {out.shape[:-2]} and {f.shape[:-2]} do not broadcast") from None
     return out
 
 
 def _batched_rotation(R: np.ndarray) -> tuple[Rotation, tuple[int, ...]]:
-    return Rotation.from_matrix(R.reshape(-1, 3, 3)), R.shape[:-2]
+    return _scipy(lambda: Rotation.from_matrix(R.reshape(-1, 3, 3)), "rotation"), R.shape[:-2]
 
 
 def from_rpy(roll, pitch, yaw) -> np.ndarray:
@@ -174,15 +216,14 @@ def from_rpy(roll, pitch, yaw) -> np.ndarray:
 
     These are rotations about the fixed axes x, then y, then z (URDF's ``rpy``).
     """
-    rpy = np.stack(np.broadcast_arrays(*(_arr(v, "angle") for v in (roll, pitch, yaw))), axis=-1)
+    rpy = np.stack(_broadcast(*(_arr(v, "angle") for v in (roll, pitch, yaw))), axis=-1)
     R = Rotation.from_euler("xyz", rpy.reshape(-1, 3)).as_matrix()
     return frame(R.reshape(rpy.shape[:-1] + (3, 3)))
 
 
 def to_rpy(T) -> np.ndarray:
     """Roll, pitch, yaw ``(..., 3)`` [rad] of frames or rotations (inverse of :func:`from_rpy`)."""
-    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
-    rot, batch = _batched_rotation(R)
+    rot, batch = _batched_rotation(_rotations(T))
     import warnings
 
     with warnings.catch_warnings():  # gimbal lock: scipy warns and still returns a valid answer
@@ -194,14 +235,13 @@ def from_quat(quat, position=None) -> np.ndarray:
     """Frames from unit quaternions ``(..., 4)`` in scalar-last order (x, y, z, w)."""
     q = _arr(quat, "quaternion")
     _trailing(q, (4,), "quaternion")
-    R = Rotation.from_quat(q.reshape(-1, 4)).as_matrix().reshape(q.shape[:-1] + (3, 3))
+    R = _scipy(lambda: Rotation.from_quat(q.reshape(-1, 4)), "quaternion").as_matrix().reshape(q.shape[:-1] + (3, 3))
     return frame(R, position)
 
 
 def to_quat(T) -> np.ndarray:
     """Unit quaternions ``(..., 4)``, scalar last (x, y, z, w), with w >= 0."""
-    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
-    rot, batch = _batched_rotation(R)
+    rot, batch = _batched_rotation(_rotations(T))
     return rot.as_quat(canonical=True).reshape(batch + (4,))
 
 
@@ -215,8 +255,7 @@ def from_axis_angle(rotvec, position=None) -> np.ndarray:
 
 def to_axis_angle(T) -> np.ndarray:
     """Rotation vectors ``(..., 3)`` (axis times angle in [0, pi]) of frames or rotations."""
-    R = np.asarray(T, dtype=np.float64)[..., :3, :3]
-    rot, batch = _batched_rotation(R)
+    rot, batch = _batched_rotation(_rotations(T))
     return rot.as_rotvec().reshape(batch + (3,))
 
 
@@ -230,8 +269,11 @@ def diff(T1, T2, dt: float = 1.0) -> np.ndarray:
     5e-7 rad as zero and may flip the axis at pi. :func:`icubkin.ik.kdl_diff.kdl_diff`
     reproduces KDL bit for bit, for the KDL-faithful solvers.
     """
-    T1 = np.asarray(T1, dtype=np.float64)
-    T2 = np.asarray(T2, dtype=np.float64)
+    T1 = _arr(T1, "T1")
+    T2 = _arr(T2, "T2")
+    _trailing(T1, (4, 4), "T1")
+    _trailing(T2, (4, 4), "T2")
+    dt = positive(dt, "dt")
     R1, R2 = T1[..., :3, :3], T2[..., :3, :3]
     rel = np.swapaxes(R1, -1, -2) @ R2
     w_local = to_axis_angle(rel)
@@ -247,13 +289,20 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
         ShapeError: the trailing shape is not (4, 4).
         NonFiniteError: NaN or infinity.
         InvalidFrameError: ``R^T R`` differs from identity by more than ``tol``,
-            ``det R`` is not +1, or the last row is not (0, 0, 0, 1).
+            ``det R`` is not +1, the last row is not (0, 0, 0, 1), or a translation
+            component exceeds :data:`MAX_TRANSLATION` in magnitude.
     """
     T = real_array(T, name)
     _trailing(T, (4, 4), name)
-    finite, orth, det_min, row = frame_defects(np.ascontiguousarray(T.reshape(-1, 4, 4)))
+    tol = non_negative(tol, "tol")
+    finite, orth, det_min, row, far = frame_defects(np.ascontiguousarray(T.reshape(-1, 4, 4)))
     if not finite:
         raise NonFiniteError(f"{name} holds NaN or infinity")
+    if far > MAX_TRANSLATION:
+        raise InvalidFrameError(
+            f"{name}: translation {far:.3g} m is beyond {MAX_TRANSLATION:.0e} m, farther than any robot's "
+            "workspace (squared errors of such numbers overflow)"
+        )
     if orth > tol:
         raise InvalidFrameError(f"{name}: rotation is not orthonormal (max |R^T R - I| = {orth:.3g})")
     if det_min < 0:
@@ -263,18 +312,25 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
     return T
 
 
+#: a frame's translation components are at most this large [m] (a million kilometres): such frames
+#: are far beyond any workspace, and keeping them out keeps every squared error finite downstream
+MAX_TRANSLATION = 1e9
+
+
 # numpy's equivalent of this check costs more than a whole IK solve on one target
 @njit(cache=True)
 def frame_defects(T):
-    """For frames ``T`` (B, 4, 4): (all finite, max |R^T R - I|, min det R, max last-row error)."""
+    """For frames ``T`` (B, 4, 4): (all finite, max |R^T R - I|, min det R, max last-row error, max |p_i|)."""
     orth = 0.0
     det_min = np.inf
     row = 0.0
+    far = 0.0
     for b in range(T.shape[0]):
         for i in range(4):
             for j in range(4):
                 if not math.isfinite(T[b, i, j]):
-                    return False, np.inf, 0.0, np.inf
+                    return False, np.inf, 0.0, np.inf, np.inf
+        far = max(far, abs(T[b, 0, 3]), abs(T[b, 1, 3]), abs(T[b, 2, 3]))
         for i in range(3):
             for j in range(3):
                 v = T[b, 0, i] * T[b, 0, j] + T[b, 1, i] * T[b, 1, j] + T[b, 2, i] * T[b, 2, j]
@@ -286,4 +342,4 @@ def frame_defects(T):
         )
         det_min = min(det_min, d)
         row = max(row, abs(T[b, 3, 0]), abs(T[b, 3, 1]), abs(T[b, 3, 2]), abs(T[b, 3, 3] - 1.0))
-    return True, orth, det_min, row
+    return True, orth, det_min, row, far

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .. import options
-from ..errors import ModelError, ShapeError, UnknownNameError
+from ..errors import ArgumentTypeError, ModelError, ShapeError, UnknownNameError
 from ..kinematics import Data, jacobian
 from ..model.compiled import ModelKind
 from .result import IKResult
@@ -127,8 +127,10 @@ def ik(
         raise ModelError("a tree's IK takes {tip segment name: 4x4 pose}; got a bare pose")
     tol_p = options.positive(tol_pos, "tol_pos") if tol_pos is not _UNSET else None
     tol_r = options.positive(tol_rot, "tol_rot") if tol_rot is not _UNSET else None
-    iters = options.count(max_iter, "max_iter") if max_iter is not _UNSET else None
+    iters = options.count(max_iter, "max_iter", maximum=options.MAX_ITER) if max_iter is not _UNSET else None
     weights = joint_weight_vector(joint_weights, model.joint_names, frozen)
+    if data is not None and not isinstance(data, Data):
+        raise ArgumentTypeError(f"data must be an icubkin.Data, got {type(data).__name__}")
     if m is IKMethod.DEFAULT:
         _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed"})
         from .position import solve_default
@@ -176,7 +178,7 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
         _refuse(m, given, {"tol_pos", "max_iter", "velocity"})
         from .kdl_tree import kdl_tree_nr_jl
 
-        vel = dict(given["velocity"]) if given["velocity"] is not _UNSET else {}
+        vel = _velocity_dict(given["velocity"])
         unknown = set(vel) - {"lam"}
         if unknown:
             raise ModelError(f"the tree's nr_jl velocity solver takes only 'lam', got {', '.join(sorted(unknown))}")
@@ -188,7 +190,7 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
             model,
             maxiter=100 if iters is None else iters,
             eps=1e-6 if tol_p is None else tol_p,
-            lam=float(vel.get("lam", 0.0)),
+            lam=options.non_negative(vel.get("lam", 0.0), "lam"),
             joint_weights=None if joint_weights is None and not frozen else weights,
             task_weights=tw,
         )
@@ -207,7 +209,7 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
             weights=L,
         )
     _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "velocity"})
-    vel = dict(given["velocity"]) if given["velocity"] is not _UNSET else {}
+    vel = _velocity_dict(given["velocity"])
     if joint_weights is not None or frozen:
         if "joint_weights" in vel:
             raise ModelError("joint weights given twice (joint_weights= and velocity['joint_weights'])")
@@ -221,6 +223,14 @@ def _kdl(model, m, tips, poses, q0, task_weights, joint_weights, weights, frozen
     return solver(model, poses[0], q0, maxiter=100 if iters is None else iters, eps=eps, velocity=vel)
 
 
+def _velocity_dict(velocity) -> dict:
+    if velocity is _UNSET or velocity is None:
+        return {}
+    if not isinstance(velocity, Mapping):
+        raise ArgumentTypeError(f"velocity must be a dict of the velocity solver's options, got {velocity!r}")
+    return dict(velocity)
+
+
 def _each_target(model, tips, poses, q0, solve) -> IKResult:
     """KDL's tree solver takes one pose per tip: a batch is solved target by target (batch axes broadcast)."""
     from ..options import real_array
@@ -228,6 +238,8 @@ def _each_target(model, tips, poses, q0, solve) -> IKResult:
 
     frames = [check_frame(p, f"target of {t!r}", tol=1e-6) for t, p in zip(tips, poses)]
     q0 = real_array(q0, "q0")
+    if q0.shape[-1:] != (model.nq,):
+        raise ShapeError(f"q0 must have shape (..., {model.nq}), got {q0.shape}")
     try:
         batch = np.broadcast_shapes(*(f.shape[:-2] for f in frames), q0.shape[:-1])
     except ValueError:

@@ -55,10 +55,12 @@ joint_weights=[0, 0, 0, 1, 1, 1, 1, 1, 1, 1]))``.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 
 from .. import options, spatial
-from ..errors import ModelError, NonFiniteError, ShapeError
+from ..errors import ArgumentTypeError, ModelError, NonFiniteError, ShapeError, UnknownNameError
 from .kdl_diff import KDL_EPSILON, diff_rows, kdl_diff, kdl_rot
 from .result import IKReason, IKResult, pose_errors
 from .velocity import solve_velocity
@@ -115,16 +117,34 @@ def _positive(x, what: str) -> float:
 
 
 def _maxiter(x) -> int:
-    return options.count(x, "maxiter")
+    return options.count(x, "maxiter", maximum=options.MAX_ITER)
+
+
+#: the options of :func:`icubkin.ik.velocity.solve_velocity` a position solver may pass on
+_VELOCITY_OPTIONS = {
+    "lam",
+    "joint_weights",
+    "task_weights",
+    "method",
+    "q_preferred",
+    "null_weights",
+    "null_gain",
+    "eps",
+}
 
 
 def _velocity(velocity) -> dict:
     opts = {"method": "pinv", "eps": 1e-5}
+    if velocity is not None and not isinstance(velocity, Mapping):
+        raise ArgumentTypeError(f"velocity must be a dict of the velocity solver's options, got {velocity!r}")
     if velocity:
         opts.update(dict(velocity))
     for bad in ("q", "return_info"):
         if bad in opts:
             raise ModelError(f"velocity options must not set {bad!r} (the position solver does)")
+    unknown = sorted(map(str, set(opts) - _VELOCITY_OPTIONS))
+    if unknown:
+        raise UnknownNameError(unknown[0], sorted(_VELOCITY_OPTIONS), "velocity option")
     return opts
 
 

@@ -264,12 +264,18 @@ def solve_velocity(
         f = s
         Vt = np.zeros(batch + (0, 0))
     else:
-        Jw = Wx @ (J @ Wq)  # KDL: weight_ts * (jac * weight_js)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is caught just below
+            Jw = Wx @ (J @ Wq)  # KDL: weight_ts * (jac * weight_js)
+        if not np.all(np.isfinite(Jw)):  # finite inputs, but weights so large that the product overflows
+            raise NonFiniteError(
+                "the weighted Jacobian Wx J Wq overflows float64: the joint or task weights are too large "
+                "(weights are relative: scale them down)"
+            )
         U, s, Vt = np.linalg.svd(Jw, full_matrices=False)  # U (..., 6, k), s (..., k), Vt (..., k, n)
         b = np.einsum("...ji,...j->...i", Wx @ U, v)  # KDL: sum_j (weight_ts U)(j, i) v(j)
         zero = s <= (max(6, n) * np.finfo(np.float64).eps) * s[..., :1]  # rounding-level singular values
         sigma_min = s[..., 5] if n >= 6 else np.zeros(batch)
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # lam**2 may overflow: then f = 0
             inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, s))
             if method == "pinv":
                 ls = np.zeros(batch)

@@ -21,6 +21,7 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .. import options
 from ..errors import ModelError, NonFiniteError, ShapeError, UnknownNameError
 from ..options import real_array
 
@@ -65,7 +66,7 @@ def task_weight_vector(w) -> np.ndarray:
 def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[str] = ()) -> np.ndarray:
     """Joint weights (n,) from None (all 1), n values, or ``{joint name: weight}``; ``frozen`` names get 0."""
     n = len(names)
-    frozen = tuple(frozen)
+    frozen = options.names(frozen, "frozen")
     if joint_weights is None and not frozen:
         return _ones(n)
     if joint_weights is None:
@@ -76,7 +77,10 @@ def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[st
         for nm, v in joint_weights.items():
             if nm not in index:
                 raise UnknownNameError(nm, names, "joint")
-            w[index[nm]] = float(real_array(v, f"joint weight of {nm!r}"))
+            a = real_array(v, f"joint weight of {nm!r}")
+            if a.ndim != 0:
+                raise ShapeError(f"the joint weight of {nm!r} must be one number, got shape {a.shape}")
+            w[index[nm]] = a
     else:
         w = np.array(real_array(joint_weights, "joint_weights"), dtype=np.float64)
         if w.shape != (n,):

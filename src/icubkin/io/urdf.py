@@ -127,6 +127,8 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
             raise UrdfError(f"no such URDF file: {where}") from None
         except OSError as exc:
             raise UrdfError(f"cannot read {where}: {exc.strerror or exc}") from None
+        except ValueError as exc:  # a NUL character: no file system has such a path
+            raise UrdfError(f"not a file path, nor XML text: {where[:80]!r} ({exc})") from None
         if not path.is_file():
             raise UrdfError(f"{where} is not a file")
         if size > max_bytes:
@@ -161,6 +163,8 @@ def _parse_xml(data: bytes, where: str):
         ) from None
     except ET.ParseError as exc:
         raise UrdfError(f"{where}: not well-formed XML: {exc}") from None
+    except (LookupError, ValueError) as exc:  # an unknown encoding in the XML declaration, say
+        raise UrdfError(f"{where}: cannot be parsed: {exc}") from None
 
 
 def _tag(el) -> str:

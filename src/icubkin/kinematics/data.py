@@ -8,14 +8,10 @@ share one ``Data`` between threads (make one each: they are small).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-from ..errors import ModelError
-
-if TYPE_CHECKING:
-    from ..model.compiled import Model
+from ..errors import ArgumentTypeError, ModelError
+from ..model.compiled import Model
 
 __all__ = ["Data"]
 
@@ -32,6 +28,8 @@ class Data:
     __slots__ = ("model", "T", "J", "q", "_work")
 
     def __init__(self, model: Model):
+        if not isinstance(model, Model):
+            raise ArgumentTypeError(f"Data takes a compiled Model (icubkin.compile(...)), got {type(model).__name__}")
         self.model = model
         self.T = np.empty((4, 4))
         self.J = np.empty((6, model.nq))

@@ -8,12 +8,13 @@ loop pays.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ..errors import ShapeError
+from ..errors import ArgumentTypeError, DTypeError, ShapeError
 from ..kernels.fk import fk_all as _fk_all
 from ..kernels.fk import fk_all_batch as _fk_all_batch
 from ..kernels.fk import fk_path as _fk_path
@@ -22,6 +23,7 @@ from ..kernels.jacobian import jacobian_only as _jac_only
 from ..kernels.jacobian import jacobian_path as _jac_path
 from ..kernels.jacobian import jacobian_path_batch as _jac_path_batch
 from ..kernels.threads import prepare_parallel
+from ..options import check_allocation
 from .direct import Direct
 from .inputs import as_batch, as_float, non_finite_error, shape_error
 
@@ -38,18 +40,21 @@ _jac_path_direct = Direct(_jac_path)
 
 
 def fk_tip(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
-    """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]; ``out`` (4, 4) for one q."""
+    """Tip frame ``(..., 4, 4)`` of a serial path, in its base frame [m]; ``out`` the caller's answer array."""
     names = model.joint_names
+    if out is not None and np.ndim(q) != 1:
+        return _chunked(model, q, out, (4, 4), _fk_path_batch)
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1:
         if a.shape[0] != model.nq:
             raise shape_error(a, names)
-        out = np.empty((4, 4)) if out is None else _check_out(out, (4, 4))
+        out = np.empty((4, 4)) if out is None else _check_out(out, (4, 4), a)
         kernel = (_fk_path_direct.entry or _fk_path_direct) if a.strides[0] == 8 else _fk_path
         if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
     Q, batch = as_batch(a, names)
+    _fits(Q.shape[0], (4, 4), model.nq, "fk")
     out = np.empty((Q.shape[0], 4, 4))
     prepare_parallel()
     if not _fk_path_batch(model.kernel_ints, model.kernel_geo, Q, out):
@@ -57,18 +62,21 @@ def fk_tip(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
     return out.reshape(batch + (4, 4))
 
 
-def fk_all(model: Model, q) -> np.ndarray:
+def fk_all(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
     """Every segment's tip frame ``(..., m, 4, 4)`` in the base frame [m], ``model.segment_names`` order."""
     names = model.joint_names
     m = model.kernel_ints.shape[0]
+    if out is not None and np.ndim(q) != 1:
+        return _chunked(model, q, out, (m, 4, 4), _fk_all_batch)
     a = q if q.__class__ is np.ndarray and q.dtype is _F64 else as_float(q)
     if a.ndim == 1 and a.shape[0] == model.nq:
-        out = np.empty((m, 4, 4))
+        out = np.empty((m, 4, 4)) if out is None else _check_out(out, (m, 4, 4), a)
         kernel = (_fk_all_direct.entry or _fk_all_direct) if a.strides[0] == 8 else _fk_all
         if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
     Q, batch = as_batch(a, names)
+    _fits(Q.shape[0], (m, 4, 4), model.nq, "fk_all")
     out = np.empty((Q.shape[0], m, 4, 4))
     if Q.shape[0] == 1:
         ok = _fk_all(model.kernel_ints, model.kernel_geo, Q[0], out[0])
@@ -89,11 +97,15 @@ def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | Non
     """
     names = model.joint_names
     n = model.nq
+    if out is not None and np.ndim(q) != 1:
+        if with_pose:
+            raise ShapeError("a batch's out= takes the Jacobian only: leave with_pose out (fk takes out= too)")
+        return _chunked(model, q, out, (6, n), _jacobian_batch)
     if q.__class__ is np.ndarray and q.dtype is _F64 and q.ndim == 1 and q.shape[0] == n and q.strides[0] == 8:
         # the control-loop case, kept to the bare minimum: one vector, C-contiguous, no pose
         entry = _jac_only_direct.entry
         if entry is not None and not with_pose:
-            J = np.empty((6, n)) if out is None else _check_out(out, (6, n))
+            J = np.empty((6, n)) if out is None else _check_out(out, (6, n), q)
             if entry(model.kernel_ints, model.kernel_geo, q, J):
                 return J
             raise non_finite_error(q, names)
@@ -101,7 +113,7 @@ def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | Non
     if a.ndim == 1:
         if a.shape[0] != n:
             raise shape_error(a, names)
-        J = np.empty((6, n)) if out is None else _check_out(out, (6, n))
+        J = np.empty((6, n)) if out is None else _check_out(out, (6, n), a)
         contiguous = a.strides[0] == 8
         if with_pose:
             T = np.empty((4, 4))
@@ -114,6 +126,7 @@ def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | Non
             raise non_finite_error(a, names)
         return (J, T) if with_pose else J
     Q, batch = as_batch(a, names)
+    _fits(Q.shape[0], (10, n) if with_pose else (6, n), n, "jacobian")  # (10, n): J's 6n and T's 16 <= 10n
     T = np.empty((Q.shape[0], 4, 4) if with_pose else (Q.shape[0], 0, 4))  # (B, 0, 4): the kernel skips the pose
     J = np.empty((Q.shape[0], 6, n))
     prepare_parallel()
@@ -182,13 +195,70 @@ def _bind(model: Model) -> Bound:
     return Bound(fk, jacobian)
 
 
-def _check_out(out: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
-    if not (
-        isinstance(out, np.ndarray)
-        and out.shape == shape
-        and out.dtype == _F64
-        and out.flags.c_contiguous
-        and out.flags.writeable
-    ):
-        raise ShapeError(f"out must be a writable C-contiguous float64 array of shape {shape}")
+def _jacobian_batch(ints, geo, Q, J) -> bool:
+    return _jac_path_batch(ints, geo, Q, np.empty((Q.shape[0], 0, 4)), J)  # (B, 0, 4): the kernel skips the pose
+
+
+# --- a batch's answer: refused when it would not fit in memory, or written in chunks into out= --------
+
+#: rows of one chunk are sized so that a chunk's answer and temporaries stay near this many bytes
+CHUNK_BYTES = 32 << 20
+
+
+def _fits(rows: int, shape: tuple[int, ...], n: int, what: str) -> None:
+    """Refuse a batch whose answer (rows x shape float64) and temporaries (3 x rows x n) would not fit."""
+    nbytes = rows * 8 * (math.prod(shape) + 3 * n)  # answer, q's float64 copy, the kernel's sin and cos rows
+    check_allocation(
+        nbytes,
+        f"{what} of a batch of {rows} configurations",
+        " (icubkin refuses above that, to fail with this message rather than be killed by the out-of-memory "
+        "killer): pass out= (e.g. a numpy.memmap of the answer's shape) or split the batch",
+    )
+
+
+def _check_out(out, shape: tuple[int, ...], q: np.ndarray) -> np.ndarray:
+    """``out`` as a plain ndarray view, after checking shape, dtype, layout, writability and overlap with ``q``."""
+    if not isinstance(out, np.ndarray):
+        raise ArgumentTypeError(f"out must be a numpy array (e.g. a numpy.memmap), got {type(out).__name__}")
+    if out.shape != shape:
+        raise ShapeError(f"out must have the answer's shape {shape}, got {out.shape}")
+    if out.dtype != _F64:
+        raise DTypeError(f"out must be float64, got {out.dtype}")
+    if not out.flags.c_contiguous:
+        raise ShapeError("out must be C-contiguous")
+    if not out.flags.writeable:
+        raise ShapeError("out must be writeable (it is read-only)")
+    if np.may_share_memory(out, q):
+        raise ShapeError("out shares memory with q: the answer would overwrite the configurations")
+    return out if out.__class__ is np.ndarray else out.view(np.ndarray)  # np.memmap: the kernels take a plain view
+
+
+def _chunked(model: Model, q, out, shape: tuple[int, ...], kernel) -> np.ndarray:
+    """Fill ``out`` (..., *shape) for ``q`` (..., n), a bounded chunk of rows at a time; returns ``out``.
+
+    Memory beyond ``out`` stays below about :data:`CHUNK_BYTES` whatever the batch: each chunk's
+    rows of ``q`` are made float64 and contiguous on their own, and the kernel writes straight into
+    ``out``'s rows. On a NaN in ``q`` the rows before its chunk are written and NonFiniteError is raised.
+    """
+    names = model.joint_names
+    n = model.nq
+    # an array of real numbers (a memmap of float32, say) is converted chunk by chunk, not at once
+    a = q if isinstance(q, np.ndarray) and q.dtype.kind in "fiub" else as_float(q)
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise shape_error(a, names)
+    batch = a.shape[:-1]
+    plain = _check_out(out, batch + shape, a)
+    rows = math.prod(batch)
+    flat = plain.reshape((rows,) + shape)  # a view: out is C-contiguous
+    try:
+        Q = np.reshape(a.view(np.ndarray), (rows, n), copy=False)  # a view, never a copy of the whole batch ...
+    except ValueError:  # ... unless the batch axes cannot be flattened without one (a transposed q)
+        _fits(rows, (), n, "a copy of q")
+        Q = a.reshape(rows, n)
+    step = max(1, CHUNK_BYTES // (8 * (math.prod(shape) + 3 * n)))
+    prepare_parallel()
+    for start in range(0, rows, step):
+        chunk = np.ascontiguousarray(Q[start : start + step], dtype=np.float64)
+        if not kernel(model.kernel_ints, model.kernel_geo, chunk, flat[start : start + step]):
+            raise non_finite_error(chunk, names)
     return out

@@ -11,13 +11,22 @@ In the way of pinocchio's ``forwardKinematics(model, data, q)``::
 ``tip`` names a segment; it may be omitted for a chain's model (its tip). With ``data``
 (:class:`Data`, one per thread) a single configuration's answer is written into ``data``'s
 buffers and returned without allocating: it is overwritten by the next call with that ``data``.
+
+Memory: a batch's answer is allocated only when it fits. Without ``out=``, a batch whose answer
+and temporaries would take more than half the memory the system reports available
+(``MemAvailable`` in ``/proc/meminfo``; :data:`icubkin.options.MEMORY_FRACTION`) raises
+:class:`~icubkin.errors.MemoryLimitError` naming the size, before anything is allocated (where the
+available memory cannot be read, nothing is refused). With ``out=`` (the caller's array of the
+answer's shape, float64, C-contiguous, writeable, not overlapping ``q``: a ``numpy.memmap`` for
+answers larger than memory) the answer is written in chunks of about 32 MB, so the memory used
+beyond ``out`` stays bounded whatever the batch; ``out`` is returned.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ShapeError
+from ..errors import ArgumentTypeError, ShapeError
 from ..model.compiled import Model
 from .data import Data
 from .evaluate import Bound, bound, fk_tip, jacobian_tip
@@ -27,25 +36,62 @@ from .inputs import as_float
 __all__ = ["fk", "jacobian", "fk_all", "bound", "Bound", "Data"]
 
 
-def fk(model: Model, q, tip: str | None = None, *, data: Data | None = None) -> np.ndarray:
-    """Pose (..., 4, 4) of segment ``tip`` in the model's base frame [m]; ``q`` (..., nq)."""
-    path = model.path(tip)
+def fk(model: Model, q, tip: str | None = None, *, data: Data | None = None, out: np.ndarray | None = None):
+    """Pose (..., 4, 4) of segment ``tip`` in the model's base frame [m]; ``q`` (..., nq).
+
+    ``out``: the caller's (..., 4, 4) float64 array for the answer (see the module's "Memory").
+    """
+    path = _path(model, tip)
+    if out is not None:
+        if data is not None:
+            raise ArgumentTypeError("give data= or out=, not both")
+        return fk_tip(path, q, out=out)
     if data is None:
         return bound(path).fk(q)
-    return fk_tip(path, _one(q, model), out=data.for_model(model).T)
+    return fk_tip(path, _one(q, model), out=_data(data, model).T)
 
 
-def jacobian(model: Model, q, tip: str | None = None, *, with_pose: bool = False, data: Data | None = None):
+def jacobian(
+    model: Model,
+    q,
+    tip: str | None = None,
+    *,
+    with_pose: bool = False,
+    data: Data | None = None,
+    out: np.ndarray | None = None,
+):
     """Geometric Jacobian (..., 6, nq) of segment ``tip``: rows (vx, vy, vz, wx, wy, wz).
 
     Reference point at the tip's origin; expressed in the model's base frame (KDL's
     ``ChainJntToJacSolver``); zero columns for joints off the path from the base to ``tip``.
-    With ``with_pose``, returns ``(J, T_tip)`` from the same pass.
+    With ``with_pose``, returns ``(J, T_tip)`` from the same pass. ``out``: the caller's
+    (..., 6, nq) float64 array for J (not with ``with_pose``; see the module's "Memory").
     """
-    path = model.path(tip)
+    path = _path(model, tip)
+    if out is not None:
+        if data is not None:
+            raise ArgumentTypeError("give data= or out=, not both")
+        return jacobian_tip(path, q, with_pose, out=out)
     if data is None:
         return bound(path).jacobian(q, with_pose)
-    return jacobian_tip(path, _one(q, model), with_pose, out=data.for_model(model).J)
+    return jacobian_tip(path, _one(q, model), with_pose, out=_data(data, model).J)
+
+
+def _path(model: Model, tip) -> Model:
+    try:
+        return model.path(tip)
+    except AttributeError:  # checked only on failure: the control loop pays nothing for it
+        if isinstance(model, Model):
+            raise
+        raise ArgumentTypeError(
+            f"expected a compiled Model (icubkin.compile(chain_or_tree)), got {type(model).__name__}"
+        ) from None
+
+
+def _data(data, model: Model) -> Data:
+    if not isinstance(data, Data):
+        raise ArgumentTypeError(f"data must be an icubkin.Data, got {type(data).__name__}")
+    return data.for_model(model)
 
 
 def _one(q, model: Model) -> np.ndarray:
@@ -59,6 +105,13 @@ def _one(q, model: Model) -> np.ndarray:
     return a
 
 
-def fk_all(model: Model, q) -> np.ndarray:
-    """Pose (..., m, 4, 4) of every segment's tip in the base frame [m], ``model.segment_names`` order."""
-    return _fk_all(model, q)
+def fk_all(model: Model, q, *, out: np.ndarray | None = None) -> np.ndarray:
+    """Pose (..., m, 4, 4) of every segment's tip in the base frame [m], ``model.segment_names`` order.
+
+    ``out``: the caller's (..., m, 4, 4) float64 array for the answer (see the module's "Memory").
+    """
+    if not isinstance(model, Model):
+        raise ArgumentTypeError(
+            f"expected a compiled Model (icubkin.compile(chain_or_tree)), got {type(model).__name__}"
+        )
+    return _fk_all(model, q, out)

@@ -8,7 +8,14 @@ from functools import cached_property
 import numpy as np
 
 from .. import options
-from ..errors import DuplicateNameError, JointLimitError, NonFiniteError, ShapeError, UnknownNameError
+from ..errors import (
+    ArgumentTypeError,
+    DuplicateNameError,
+    JointLimitError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 from ..options import real_array
 from .joint import Joint
 from .segment import Segment
@@ -48,21 +55,46 @@ def limits(joints: Sequence[Joint]) -> tuple[np.ndarray, np.ndarray]:
 def q_from_mapping(
     values: Mapping[str, float], names: Sequence[str], default: float | Sequence[float] = 0.0
 ) -> np.ndarray:
-    """A q vector (n,) from ``{joint name: value}``; joints not named take ``default``."""
-    q = np.array(np.broadcast_to(np.asarray(default, dtype=np.float64), (len(names),)))
+    """A q vector (n,) from ``{joint name: value}``; joints not named take ``default`` (a number or (n,))."""
+    if not isinstance(values, Mapping):
+        raise ArgumentTypeError(f"expected {{joint name: value}}, got {type(values).__name__}")
+    d = finite_array(default, "default")
+    try:
+        q = np.array(np.broadcast_to(d, (len(names),)))
+    except ValueError:
+        raise ShapeError(f"default must be a number or {len(names)} values, got shape {d.shape}") from None
     index = {n: i for i, n in enumerate(names)}
     for name, v in values.items():
         if name not in index:
             raise UnknownNameError(name, names, "joint")
-        v = float(v)
-        if not np.isfinite(v):
-            raise NonFiniteError(f"joint {name!r} = {v}: NaN or infinity")
-        q[index[name]] = v
+        a = finite_array(v, f"joint {name!r}")
+        if a.ndim != 0:
+            raise ShapeError(f"joint {name!r} must be one number, got shape {a.shape}")
+        q[index[name]] = a
     return q
+
+
+def finite_array(x, what: str) -> np.ndarray:
+    """``x`` as a float64 array of real, finite numbers (DTypeError, NonFiniteError otherwise)."""
+    a = real_array(x, what)
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{what} holds NaN or infinity")
+    return a
+
+
+def q_array(q, n: int, what: str = "q") -> np.ndarray:
+    """``q`` (..., n) as a float64 array of finite numbers, or ShapeError / DTypeError / NonFiniteError."""
+    a = real_array(q, what)
+    if a.shape[-1:] != (n,):
+        raise ShapeError(f"{what} must have shape (..., {n}), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{what} holds NaN or infinity")
+    return a
 
 
 def columns_of(names: Sequence[str], index: Mapping[str, int], all_names: Sequence[str]) -> np.ndarray:
     """(k,) the q columns of the joints ``names``, given ``{joint name: column}``; unknown names raise."""
+    names = options.names(names, "joint names")
     out = np.empty(len(names), dtype=np.int64)
     for k, name in enumerate(names):
         if name not in index:
@@ -75,6 +107,11 @@ def sample_within(lower: np.ndarray, upper: np.ndarray, n: int | None, seed) -> 
     """Uniform random q within the limits ((n, dof) or (dof,)); unlimited joints take [-pi, pi]."""
     if n is not None:
         n = options.count(n, "the number of samples")
+        options.check_allocation(
+            n * len(lower) * 8 * 2, f"sampling {n} configurations", ": ask for fewer at a time"
+        )  # the answer and numpy's uniform draws
+    if not (seed is None or isinstance(seed, (np.random.Generator, np.random.SeedSequence, np.random.BitGenerator))):
+        seed = options.seed_value(seed)
     rng = np.random.default_rng(seed)
     lo = np.where(np.isfinite(lower), lower, -np.pi)
     up = np.where(np.isfinite(upper), upper, np.pi)
@@ -157,19 +194,20 @@ class JointSet:
             raise ShapeError(
                 f"q_part must have shape (..., {len(cols)}) for joints {', '.join(names)}; got {part.shape}"
             )
-        base = self.clip(self.neutral()) if q is None else real_array(q, "q")
-        if base.shape[-1:] != (self.nq,):
-            raise ShapeError(f"q must have shape (..., {self.nq}), got {base.shape}")
-        out = np.array(np.broadcast_to(base, np.broadcast_shapes(base.shape[:-1], part.shape[:-1]) + (self.nq,)))
+        if not np.all(np.isfinite(part)):
+            raise NonFiniteError("q_part holds NaN or infinity")
+        base = self.clip(self.neutral()) if q is None else q_array(q, self.nq)
+        try:
+            batch = np.broadcast_shapes(base.shape[:-1], part.shape[:-1])
+        except ValueError:
+            raise ShapeError(f"q_part {part.shape} and q {base.shape} do not broadcast") from None
+        out = np.array(np.broadcast_to(base, batch + (self.nq,)))
         out[..., cols] = part
         return out
 
     def take(self, q, names: Sequence[str]) -> np.ndarray:
         """The values (..., len(names)) of the joints ``names`` in this model's q (..., nq)."""
-        q = real_array(q, "q")
-        if q.shape[-1:] != (self.nq,):
-            raise ShapeError(f"q must have shape (..., {self.nq}), got {q.shape}")
-        return q[..., self.columns(names)]
+        return q_array(q, self.nq)[..., self.columns(names)]
 
     def neutral(self) -> np.ndarray:
         """The neutral configuration (nq,): every joint at 0 (which may lie outside a joint's limits)."""
@@ -177,13 +215,15 @@ class JointSet:
 
     def clip(self, q) -> np.ndarray:
         """``q`` (..., nq) clipped into the joint limits; ``clip(neutral())`` is the default start of IK."""
-        return np.minimum(np.maximum(np.asarray(q, dtype=np.float64), self.lower), self.upper)
+        return np.minimum(np.maximum(q_array(q, self.nq), self.lower), self.upper)
 
     def check_limits(self, q, tol: float = 0.0) -> None:
-        """Raise :class:`~icubkin.errors.JointLimitError` for the first joint of ``q`` (..., nq) outside its limits."""
-        q = real_array(q, "q")
-        if q.shape[-1:] != (self.nq,):
-            raise ShapeError(f"q must have shape (..., {self.nq}), got {q.shape}")
+        """Raise :class:`~icubkin.errors.JointLimitError` for the first joint of ``q`` (..., nq) outside its limits.
+
+        ``tol`` >= 0 [rad, m] widens every limit; NaN or infinity in ``q`` raises NonFiniteError.
+        """
+        q = q_array(q, self.nq)
+        tol = options.non_negative(tol, "tol")
         bad = ~((q >= self.lower - tol) & (q <= self.upper + tol))
         if bad.any():
             k = np.argwhere(bad)[0]

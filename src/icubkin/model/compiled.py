@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .. import spatial
-from ..errors import ShapeError, UnknownNameError
-from ._names import columns_of
+from ..errors import ArgumentTypeError, ShapeError, UnknownNameError
+from ._names import columns_of, q_array
 from .joint import JointType
 from .segment import Segment
 
@@ -177,7 +177,7 @@ class Model:
 
     def clip(self, q) -> np.ndarray:
         """``q`` (..., nq) clipped into the limits; ``clip(neutral())`` is IK's default start."""
-        return np.minimum(np.maximum(np.asarray(q, dtype=np.float64), self.lower), self.upper)
+        return np.minimum(np.maximum(q_array(q, self.nq), self.lower), self.upper)
 
     def columns(self, names: Sequence[str]) -> np.ndarray:
         """(k,) the columns of ``q`` holding the joints ``names``."""
@@ -209,9 +209,14 @@ class Model:
                 raise UnknownNameError("None", self.segment_names, "tip segment (a tree needs one)")
             tip = self.tip_name
         paths = self.cache.setdefault("paths", {})
-        hit = paths.get(tip)
+        try:
+            hit = paths.get(tip)
+        except TypeError:  # unhashable: a list of names, say
+            hit = None
         if hit is not None:
             return hit
+        if not isinstance(tip, str):  # checked on a miss only: the hit is the control loop's path
+            raise ArgumentTypeError(f"tip must be a segment name (a string), got {tip!r} ({type(tip).__name__})")
         if tip == self.base_name:
             chain_idx: list[int] = []
         else:
@@ -373,5 +378,5 @@ def compile(description: Chain | Tree) -> Model:  # noqa: A001 (the name the iss
     """The :class:`Model` of a chain or tree (cached on the immutable description)."""
     model = getattr(description, "model", None)
     if not isinstance(model, Model):
-        raise TypeError(f"compile takes a Chain or a Tree, got {type(description).__name__}")
+        raise ArgumentTypeError(f"compile takes a Chain or a Tree, got {type(description).__name__}")
     return model

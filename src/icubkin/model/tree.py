@@ -20,7 +20,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import ModelError, UnknownNameError
+from ..errors import ModelError, ShapeError, UnknownNameError
 from . import _names
 from .chain import Chain
 from .compiled import Model, ModelKind, compile_segments
@@ -157,9 +157,9 @@ class Tree(_names.JointSet):
         return f"Tree(base {self.base_name!r}, {len(self._segments)} segments, {self.nq} joints)"
 
     def q_to_dict(self, q) -> dict[str, float]:
-        q = np.asarray(q, dtype=np.float64)
+        q = _names.q_array(q, self.nq)
         if q.shape != (self.nq,):
-            raise ModelError(f"q must have shape ({self.nq},), got {q.shape}")
+            raise ShapeError(f"q must have shape ({self.nq},), got {q.shape}")
         return dict(zip(self.joint_names, q.tolist()))
 
     # --- chains -----------------------------------------------------------------------
@@ -215,7 +215,10 @@ class Tree(_names.JointSet):
         return {}
 
     def _bound(self, tip: str):
-        bound = self._tip_bound.get(tip)
+        try:
+            bound = self._tip_bound.get(tip)
+        except TypeError:  # an unhashable tip (a list of names): the model says what a tip must be
+            bound = None
         if bound is None:
             bound = self._tip_bound[tip] = evaluation().bound(self.model.path(tip))
         return bound
