@@ -562,3 +562,40 @@ def test_a_huge_axis_is_a_direction_not_zero():
     np.testing.assert_allclose(spatial.rot_axis([0, 0, 1e300], 0.5), spatial.rot_z(0.5), atol=1e-15)
     with raises(ShapeError, r"axis must be a non-zero vector"):
         spatial.rot_axis([0, 0, 1e-13], 0.5)
+
+
+# --- descriptions (found by the fuzz's model test) -------------------------------------------------------------
+
+from icubkin.model.joint import Joint, JointType  # noqa: E402
+from icubkin.model.segment import Segment  # noqa: E402
+
+FOUND_IN_DESCRIPTIONS = [
+    (lambda: Joint("j", "hinge"), UnknownNameError, r"unknown joint type 'hinge'"),  # ValueError
+    (lambda: Joint("j", JointType.REVOLUTE, axis=("x", 0, 1)), DTypeError, r"axis of joint 'j' must hold real"),
+    (lambda: Joint("j", JointType.REVOLUTE, lower=None), DTypeError, r"lower limit of joint 'j' holds None"),
+    (lambda: Joint("j", JointType.REVOLUTE, offset=[1, 2]), ShapeError, r"offset of joint 'j' must be one number"),
+    (lambda: Joint("j", JointType.REVOLUTE, origin=(10**400, 0, 0)), NonFiniteError, r"integer too large"),
+    (lambda: icubkin.Chain(3), ModelError, r"a chain takes a sequence of Segments, got int"),  # TypeError
+    (lambda: icubkin.Tree().add_chain(["s"], "root"), ModelError, r"got a str among them"),  # AttributeError
+    (lambda: icubkin.Tree().add_segment(Segment("a"), ["root"]), ArgumentTypeError, r"parent must be a segment name"),
+    (lambda: ROBOT.chain(np.zeros(2)), ArgumentTypeError, r"a segment name must be a string"),  # ambiguous truth
+    (lambda: icubkin.Chain.from_dh(3), ModelError, r"DH rows must be a sequence of rows"),  # TypeError
+    (lambda: icubkin.Chain.from_dh([(0, 0, 0, 0, "j")], convention="x"), UnknownNameError, r"DH convention 'x'"),
+]
+
+
+@pytest.mark.parametrize("k", range(len(FOUND_IN_DESCRIPTIONS)))
+def test_what_the_fuzz_found_in_descriptions(k):
+    call, cls, match = FOUND_IN_DESCRIPTIONS[k]
+    with raises(cls, match):
+        call()
+
+
+def test_a_huge_joint_axis_is_a_direction_not_zero():
+    # sqrt(x^2 + y^2 + z^2) overflowed: the axis (1e300, 0, 0) became (0, 0, 0), a joint that never moved
+    assert Joint("j", JointType.REVOLUTE, axis=(1e300, 0.0, 0.0)).axis == (1.0, 0.0, 0.0)
+    urdf = (
+        "<robot name='r'><link name='a'/><link name='b'/><joint name='j' type='revolute'><parent link='a'/>"
+        "<child link='b'/><axis xyz='0 1e300 0'/><limit lower='-1' upper='1'/></joint></robot>"
+    )
+    assert icubkin.load_urdf(urdf).segment("b").joint.axis == (0.0, 1.0, 0.0)

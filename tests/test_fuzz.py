@@ -41,6 +41,7 @@ DEFAULT_EXAMPLES = {
     "ik_kdl": 400,
     "out": 2000,
     "urdf": 1200,
+    "describe": 1500,
 }
 _DEFAULT_TOTAL = sum(DEFAULT_EXAMPLES.values())
 TOTAL = int(os.environ.get("ICUBKIN_FUZZ_EXAMPLES", str(_DEFAULT_TOTAL)))
@@ -552,3 +553,53 @@ def test_urdf_text_and_compile(seed, edits, kind):
     if compiled is not None and compiled.nq:
         T = icubkin.fk_all(compiled, compiled.clip(compiled.neutral()))
         check_finite(T)
+
+
+ODD = [0.0, 1.0, -1.0, nan, inf, 1e300, "x", None, 1j, [1.0, 2.0], 10**400, True, (0.0, 0.0, 0.0), (1e300, 0.0, 0.0)]
+
+
+@fuzz("describe")
+@given(
+    joints=st.lists(
+        st.tuples(
+            st.sampled_from(["revolute", "prismatic", "fixed", 0, 1, 2, 7, "hinge", None]),
+            st.sampled_from(ODD[:3] * 4 + ODD),  # one of axis, origin, limits, offset spoilt now and then
+            st.sampled_from(["axis", "origin", "lower", "upper", "offset", "f_tip", "name"]),
+        ),
+        max_size=5,
+    ),
+    tree=st.booleans(),
+    dh=st.booleans(),
+)
+def test_model_descriptions_compile(joints, tree, dh):
+    from icubkin.model.joint import Joint, JointType
+    from icubkin.model.segment import Segment
+
+    def joint(k, kind, value, field):
+        opts = {"axis": (0.0, 0.0, 1.0), "origin": (0.0, 0.1, 0.0), "lower": -1.0, "upper": 1.0, "offset": 0.0}
+        if field in opts:
+            opts[field] = value
+        name = value if field == "name" else f"j{k}"
+        t = {"revolute": JointType.REVOLUTE, "prismatic": JointType.PRISMATIC, "fixed": JointType.FIXED}.get(kind, kind)
+        return Joint(name, t, **opts)
+
+    def segment(k, kind, value, field):
+        f_tip = spatial.translation(0.1, 0.0, 0.0) if field != "f_tip" else value
+        return Segment(f"s{k}", joint(k, kind, value, field), f_tip)
+
+    if dh:
+        rows = [(0.1, v if f == "axis" else 0.5, 0.0, 0.0, f"j{k}") for k, (_, v, f) in enumerate(joints)]
+        chain = attempt(icubkin.Chain.from_dh, rows)
+    else:
+        segs = [attempt(segment, k, *j) for k, j in enumerate(joints)]
+        chain = attempt(icubkin.Chain, segs)
+    if chain is None:
+        return
+    robot = attempt(icubkin.Tree().add_chain, chain, "root") if tree else chain
+    model = attempt(icubkin.compile, robot)
+    if model is None:
+        return
+    q = model.clip(model.neutral())
+    check_finite(icubkin.fk_all(model, q), (model.nsegments, 4, 4))
+    if model.nsegments:
+        check_finite(icubkin.jacobian(model, q, model.segment_names[-1]), (6, model.nq))

@@ -60,7 +60,7 @@ def _real(x, what: str) -> float:
     try:
         return float(x)
     except OverflowError:  # a Python int beyond float64
-        raise ModelError(f"{what} must be finite, got an integer of {len(str(abs(int(x))))} digits") from None
+        raise ModelError(f"{what} must be finite, got a number beyond float64's range") from None
 
 
 def positive(x, what: str) -> float:

@@ -331,7 +331,7 @@ def read_urdf(
         a_el = el.find("axis")
         if a_el is not None and jtype in ("revolute", "continuous", "prismatic"):
             axis = np.array(_numbers(a_el.get("xyz", "1 0 0"), 3, f"{what}: <axis xyz>"))
-            n = float(np.linalg.norm(axis))
+            n = math.hypot(*axis)  # no overflow for a huge axis
             if n < 1e-12:
                 raise UrdfError(f"{where}: {what} has a zero axis")
             axis = axis / n

@@ -218,6 +218,16 @@ def _fits(rows: int, shape: tuple[int, ...], n: int, what: str) -> None:
 
 def _check_out(out, shape: tuple[int, ...], q: np.ndarray) -> np.ndarray:
     """``out`` as a plain ndarray view, after checking shape, dtype, layout, writability and overlap with ``q``."""
+    if (
+        out.__class__ is np.ndarray
+        and out.base is None
+        and q.base is None
+        and out.shape == shape
+        and out.dtype is _F64
+        and out.flags.c_contiguous
+        and out.flags.writeable
+    ):  # the Data buffers' case, kept cheap: two arrays that own their memory cannot overlap
+        return out
     if not isinstance(out, np.ndarray):
         raise ArgumentTypeError(f"out must be a numpy array (e.g. a numpy.memmap), got {type(out).__name__}")
     if out.shape != shape:

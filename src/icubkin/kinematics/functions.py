@@ -41,7 +41,12 @@ def fk(model: Model, q, tip: str | None = None, *, data: Data | None = None, out
 
     ``out``: the caller's (..., 4, 4) float64 array for the answer (see the module's "Memory").
     """
-    path = _path(model, tip)
+    try:
+        path = model.path(tip)
+    except AttributeError:  # checked only on failure: the control loop pays nothing for it
+        if isinstance(model, Model):
+            raise
+        raise _not_a_model(model) from None
     if out is not None:
         if data is not None:
             raise ArgumentTypeError("give data= or out=, not both")
@@ -67,7 +72,12 @@ def jacobian(
     With ``with_pose``, returns ``(J, T_tip)`` from the same pass. ``out``: the caller's
     (..., 6, nq) float64 array for J (not with ``with_pose``; see the module's "Memory").
     """
-    path = _path(model, tip)
+    try:
+        path = model.path(tip)
+    except AttributeError:  # checked only on failure: the control loop pays nothing for it
+        if isinstance(model, Model):
+            raise
+        raise _not_a_model(model) from None
     if out is not None:
         if data is not None:
             raise ArgumentTypeError("give data= or out=, not both")
@@ -77,21 +87,17 @@ def jacobian(
     return jacobian_tip(path, _one(q, model), with_pose, out=_data(data, model).J)
 
 
-def _path(model: Model, tip) -> Model:
-    try:
-        return model.path(tip)
-    except AttributeError:  # checked only on failure: the control loop pays nothing for it
-        if isinstance(model, Model):
-            raise
-        raise ArgumentTypeError(
-            f"expected a compiled Model (icubkin.compile(chain_or_tree)), got {type(model).__name__}"
-        ) from None
+def _not_a_model(model) -> ArgumentTypeError:
+    return ArgumentTypeError(f"expected a compiled Model (icubkin.compile(chain_or_tree)), got {type(model).__name__}")
 
 
 def _data(data, model: Model) -> Data:
-    if not isinstance(data, Data):
-        raise ArgumentTypeError(f"data must be an icubkin.Data, got {type(data).__name__}")
-    return data.for_model(model)
+    try:
+        return data.for_model(model)
+    except AttributeError:  # checked only on failure: the allocation-free loop pays nothing for it
+        if isinstance(data, Data):
+            raise
+        raise ArgumentTypeError(f"data must be an icubkin.Data, got {type(data).__name__}") from None
 
 
 def _one(q, model: Model) -> np.ndarray:
@@ -111,7 +117,5 @@ def fk_all(model: Model, q, *, out: np.ndarray | None = None) -> np.ndarray:
     ``out``: the caller's (..., m, 4, 4) float64 array for the answer (see the module's "Memory").
     """
     if not isinstance(model, Model):
-        raise ArgumentTypeError(
-            f"expected a compiled Model (icubkin.compile(chain_or_tree)), got {type(model).__name__}"
-        )
+        raise _not_a_model(model)
     return _fk_all(model, q, out)

@@ -30,7 +30,10 @@ class Chain(_names.JointSet):
     """
 
     def __init__(self, segments: Iterable[Segment] = (), base_name: str = "base"):
-        segs = tuple(segments)
+        try:
+            segs = tuple(segments)
+        except TypeError:
+            raise ModelError(f"a chain takes a sequence of Segments, got {type(segments).__name__}") from None
         for s in segs:
             if not isinstance(s, Segment):
                 raise ModelError(f"a chain holds Segments, got {type(s).__name__}")

@@ -18,6 +18,7 @@ import numpy as np
 
 from .. import spatial
 from ..errors import ModelError
+from ..options import choice
 from .joint import Joint, JointType
 from .segment import Segment
 
@@ -68,11 +69,13 @@ def segments_from_dh(rows: Iterable, convention: str | DHConvention = "standard"
         base: an optional fixed 4x4 frame from the chain's base to the first
             joint's frame (the iCub tables' ``T_Ro0``), folded into the first segment.
     """
-    conv = DHConvention(convention)
+    conv = choice(DHConvention, convention, "DH convention")
+    if isinstance(rows, (str, bytes)) or not hasattr(rows, "__iter__"):
+        raise ModelError(f"DH rows must be a sequence of rows, got {type(rows).__name__}")
     segs: list[Segment] = []
     for k, r in enumerate(rows):
         r = _as_row(r, k)
-        jt = JointType(r.joint)
+        jt = choice(JointType, r.joint, f"joint type of DH row {k}")
         lim = dict(lower=r.lower, upper=r.upper)
         if conv is DHConvention.STANDARD:
             if jt == JointType.REVOLUTE:

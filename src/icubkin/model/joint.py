@@ -20,7 +20,8 @@ from enum import IntEnum
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import ModelError, ShapeError
+from ..options import choice, real_array
 
 __all__ = ["JointType", "Joint"]
 
@@ -34,12 +35,19 @@ class JointType(IntEnum):
 
 
 def _vec3(v, what: str) -> tuple[float, float, float]:
-    a = np.asarray(v, dtype=np.float64)
+    a = real_array(v, what)
     if a.shape != (3,):
         raise ModelError(f"{what} must be 3 numbers, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ModelError(f"{what} holds NaN or infinity: {a.tolist()}")
     return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def _number(v, what: str) -> float:
+    a = real_array(v, what)
+    if a.ndim != 0:
+        raise ShapeError(f"{what} must be one number, got shape {a.shape}")
+    return float(a)
 
 
 @dataclass(frozen=True)
@@ -66,16 +74,16 @@ class Joint:
     def __post_init__(self):
         if not isinstance(self.name, str):
             raise ModelError(f"joint name must be a string, got {self.name!r}")
-        object.__setattr__(self, "type", JointType(self.type))
+        object.__setattr__(self, "type", choice(JointType, self.type, "joint type"))
         axis = _vec3(self.axis, f"axis of joint {self.name!r}")
-        n = math.sqrt(sum(c * c for c in axis))
+        n = math.hypot(*axis)  # no overflow: an axis of (1e300, 0, 0) is the x axis, not zero
         if self.type != JointType.FIXED and n < 1e-12:
             raise ModelError(f"joint {self.name!r}: the axis must not be zero")
         if n > 0:
             axis = (axis[0] / n, axis[1] / n, axis[2] / n)
         object.__setattr__(self, "axis", axis)
         object.__setattr__(self, "origin", _vec3(self.origin, f"origin of joint {self.name!r}"))
-        lo, up, off = float(self.lower), float(self.upper), float(self.offset)
+        lo, up, off = (_number(v, f"{k} of joint {self.name!r}") for v, k in self._bounds())
         if math.isnan(lo) or math.isnan(up) or not math.isfinite(off):
             raise ModelError(f"joint {self.name!r}: limits and offset must be numbers (got {lo}, {up}, {off})")
         if lo > up:
@@ -83,6 +91,9 @@ class Joint:
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", up)
         object.__setattr__(self, "offset", off)
+
+    def _bounds(self):
+        return ((self.lower, "lower limit"), (self.upper, "upper limit"), (self.offset, "offset"))
 
     # --- constructors in KDL's vocabulary -------------------------------------------------
     @classmethod

@@ -20,7 +20,7 @@ from functools import cached_property
 
 import numpy as np
 
-from ..errors import ModelError, ShapeError, UnknownNameError
+from ..errors import ArgumentTypeError, ModelError, ShapeError, UnknownNameError
 from . import _names
 from .chain import Chain
 from .compiled import Model, ModelKind, compile_segments
@@ -98,6 +98,8 @@ class Tree(_names.JointSet):
         return cls(root, floating_base, _segments=tuple(segs), _parents=tuple(parents))
 
     def _parent_index(self, parent: str) -> int:
+        if not isinstance(parent, str):
+            raise ArgumentTypeError(f"parent must be a segment name (a string), got {type(parent).__name__}")
         if not self._floating and parent == self._root:
             return -1
         if parent in self._index:
@@ -113,7 +115,13 @@ class Tree(_names.JointSet):
 
     def add_chain(self, chain: Chain | Iterable[Segment], parent: str) -> Tree:
         """A new tree with the segments of ``chain`` hung in series under ``parent``."""
-        segs = tuple(chain.segments if isinstance(chain, Chain) else chain)
+        try:
+            segs = tuple(chain.segments if isinstance(chain, Chain) else chain)
+        except TypeError:
+            raise ModelError(f"add_chain takes a Chain or Segments, got {type(chain).__name__}") from None
+        for seg in segs:
+            if not isinstance(seg, Segment):
+                raise ModelError(f"add_chain takes a Chain or Segments, got a {type(seg).__name__} among them")
         p = self._parent_index(parent)
         n0 = len(self._segments)
         parents = tuple([p] + [n0 + k for k in range(len(segs) - 1)]) if segs else ()
@@ -141,6 +149,8 @@ class Tree(_names.JointSet):
         return self._segments[self._seg_index(name)]
 
     def _seg_index(self, name: str) -> int:
+        if not isinstance(name, str):
+            raise ArgumentTypeError(f"a segment name must be a string, got {name!r} ({type(name).__name__})")
         if name in self._index:
             return self._index[name]
         raise UnknownNameError(name, self._names_with_base(), "segment")
@@ -166,7 +176,7 @@ class Tree(_names.JointSet):
     def _path_up(self, name: str) -> list[int]:
         """Segment indices from ``name`` up to (excluding) the base, ``name`` first."""
         path = []
-        k = -1 if name == self.base_name else self._seg_index(name)
+        k = -1 if isinstance(name, str) and name == self.base_name else self._seg_index(name)
         while k >= 0:
             path.append(k)
             k = self._parents[k]
