@@ -534,6 +534,12 @@ FOUND = [
         NonFiniteError,
         r"weighted Jacobian Wx J Wq overflows",
     ),
+    # q 1e300 rad from q_preferred: the null-space step was inf * 0 = NaN, then silently zeroed
+    (
+        lambda: CHAIN.ik_velocity(np.full(N, 1e300), TWIST, q_preferred=np.full(N, -1e300)),
+        NonFiniteError,
+        r"the null-space cost overflows float64",
+    ),
     (lambda: spatial.rot_x("x"), DTypeError, r"angle must hold real numbers"),  # ValueError
     (lambda: spatial.to_rpy(1.0), ShapeError, r"must have shape \(\.\.\., 4, 4\) or \(\.\.\., 3, 3\)"),  # IndexError
     (lambda: spatial.to_quat(np.zeros((4, 4))), InvalidFrameError, r"rotation: Non-positive determinant"),  # ValueError

@@ -29,6 +29,7 @@ BIG = 10**7
 SRC = str(Path(icubkin.__file__).resolve().parents[1])
 
 
+@pytest.mark.slow  # about 15 s: 10^7 configurations
 def test_ten_million_configurations_into_a_memmap(tmp_path):
     # q as a memmap of float32 too: converted chunk by chunk, never as a whole
     rng = np.random.default_rng(0)
@@ -129,6 +130,22 @@ def test_a_batch_too_large_for_the_memory_is_refused_naming_the_size(call, monke
     assert isinstance(exc.value, MemoryError) and isinstance(exc.value, IcubkinError)
 
 
+def test_the_refusal_comes_before_any_large_allocation(monkeypatch):
+    import tracemalloc  # numpy reports its buffers to tracemalloc
+
+    monkeypatch.setattr(options, "available_memory", lambda: 2 * 10**9)
+    q = np.broadcast_to(CHAIN.clip(CHAIN.neutral()), (BIG, MODEL.nq))  # a copy of it would be 0.8 GB
+    tracemalloc.start()
+    try:
+        for call in (icubkin.fk, icubkin.jacobian, icubkin.fk_all):
+            with pytest.raises(MemoryLimitError):
+                call(MODEL, q)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 10 << 20, f"{peak / 2**20:.0f} MiB allocated before refusing"
+
+
 def test_a_batch_that_fits_is_not_refused(monkeypatch):
     monkeypatch.setattr(options, "available_memory", lambda: 2 * 10**9)
     q = CHAIN.sample_q(10**5, seed=0)  # 0.04 GB
@@ -176,6 +193,7 @@ PEAK_SCRIPT = textwrap.dedent(
 )
 
 
+@pytest.mark.slow  # about 20 s: 10^7 configurations in a subprocess
 @pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="needs Linux's /proc")
 def test_filling_out_keeps_private_memory_bounded(tmp_path):
     """10^7 configurations: 0.8 GB of q and 1.28 GB of answer, both memmaps; private memory may grow 256 MiB."""

@@ -272,7 +272,8 @@ def solve_velocity(
                 "(weights are relative: scale them down)"
             )
         U, s, Vt = np.linalg.svd(Jw, full_matrices=False)  # U (..., 6, k), s (..., k), Vt (..., k, n)
-        b = np.einsum("...ji,...j->...i", Wx @ U, v)  # KDL: sum_j (weight_ts U)(j, i) v(j)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            b = np.einsum("...ji,...j->...i", Wx @ U, v)  # KDL: sum_j (weight_ts U)(j, i) v(j)
         zero = s <= (max(6, n) * np.finfo(np.float64).eps) * s[..., :1]  # rounding-level singular values
         sigma_min = s[..., 5] if n >= 6 else np.zeros(batch)
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # lam**2 may overflow: then f = 0
@@ -291,11 +292,15 @@ def solve_velocity(
                 ls = np.full(batch, lam)
                 den = s * s + lam * lam
                 f = np.where(zero | (den <= 0), 0.0, s / np.where(den > 0, den, 1.0))
-        qdot = np.einsum("ij,...kj,...k->...i", Wq, Vt, f * b)  # KDL: (weight_js V) tmp
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
+            qdot = np.einsum("ij,...kj,...k->...i", Wq, Vt, f * b)  # KDL: (weight_js V) tmp
         if q_preferred is not None:
             qdot = qdot + _null_space_term(Vt, s, eps, Wq, q, qp, wn, null_gain, batch, n)
-    if not np.all(np.isfinite(qdot)):  # cannot happen with finite inputs short of overflow; never return NaN
-        qdot = np.where(np.isfinite(qdot), qdot, 0.0)
+    if not np.all(np.isfinite(qdot)):  # finite inputs, but so large that the answer overflows: never return NaN
+        raise NonFiniteError(
+            "the joint velocities overflow float64 (a huge twist, q far from q_preferred, or huge weights): "
+            "scale the inputs down"
+        )
     if not return_info:
         return qdot
     nz = np.count_nonzero(s < eps, axis=-1) + max(n - 6, 0)
@@ -313,8 +318,11 @@ def _null_space_term(Vt, s, eps, Wq, q, qp, wn, alpha, batch, n):
     """KDL pinv_nso's ``-2 alpha g (I - V_r V_r^T) y``, premultiplied by ``Wq``."""
     d = np.broadcast_to(q - qp, batch + (n,))
     w = np.broadcast_to(wn, batch + (n,))
-    g = 0.5 * np.sum(w * d * d, axis=-1)
-    A = np.sum(w * w * d * d, axis=-1)
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow of the cost is refused just below
+        g = 0.5 * np.sum(w * d * d, axis=-1)
+        A = np.sum(w * w * d * d, axis=-1)
+    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(A))):
+        raise NonFiniteError("the null-space cost overflows float64: q is too far from q_preferred (or null_weights)")
     active = A > _NULL_A_MIN
     y = w * d / np.where(active, A, 1.0)[..., None]
     keep = (s >= eps).astype(np.float64)  # KDL: Sinv(i) * S(i) = 1 where 1/S(i) is kept

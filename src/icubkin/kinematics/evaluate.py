@@ -53,8 +53,8 @@ def fk_tip(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
         if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
+    _fits(_rows(a, names), (4, 4), model.nq, "fk")  # before as_batch, which may copy q
     Q, batch = as_batch(a, names)
-    _fits(Q.shape[0], (4, 4), model.nq, "fk")
     out = np.empty((Q.shape[0], 4, 4))
     prepare_parallel()
     if not _fk_path_batch(model.kernel_ints, model.kernel_geo, Q, out):
@@ -75,8 +75,8 @@ def fk_all(model: Model, q, out: np.ndarray | None = None) -> np.ndarray:
         if not kernel(model.kernel_ints, model.kernel_geo, a, out):
             raise non_finite_error(a, names)
         return out
+    _fits(_rows(a, names), (m, 4, 4), model.nq, "fk_all")
     Q, batch = as_batch(a, names)
-    _fits(Q.shape[0], (m, 4, 4), model.nq, "fk_all")
     out = np.empty((Q.shape[0], m, 4, 4))
     if Q.shape[0] == 1:
         ok = _fk_all(model.kernel_ints, model.kernel_geo, Q[0], out[0])
@@ -125,8 +125,8 @@ def jacobian_tip(model: Model, q, with_pose: bool = False, out: np.ndarray | Non
         if not ok:
             raise non_finite_error(a, names)
         return (J, T) if with_pose else J
+    _fits(_rows(a, names), (10, n) if with_pose else (6, n), n, "jacobian")  # (10, n): J's 6n, T's 16 <= 10n
     Q, batch = as_batch(a, names)
-    _fits(Q.shape[0], (10, n) if with_pose else (6, n), n, "jacobian")  # (10, n): J's 6n and T's 16 <= 10n
     T = np.empty((Q.shape[0], 4, 4) if with_pose else (Q.shape[0], 0, 4))  # (B, 0, 4): the kernel skips the pose
     J = np.empty((Q.shape[0], 6, n))
     prepare_parallel()
@@ -203,6 +203,13 @@ def _jacobian_batch(ints, geo, Q, J) -> bool:
 
 #: rows of one chunk are sized so that a chunk's answer and temporaries stay near this many bytes
 CHUNK_BYTES = 32 << 20
+
+
+def _rows(a: np.ndarray, names) -> int:
+    """The number of configurations in ``a`` (..., n), after checking its last axis."""
+    if a.ndim == 0 or a.shape[-1] != len(names):
+        raise shape_error(a, names)
+    return math.prod(a.shape[:-1])
 
 
 def _fits(rows: int, shape: tuple[int, ...], n: int, what: str) -> None:
