@@ -605,3 +605,29 @@ def test_a_huge_joint_axis_is_a_direction_not_zero():
         "<child link='b'/><axis xyz='0 1e300 0'/><limit lower='-1' upper='1'/></joint></robot>"
     )
     assert icubkin.load_urdf(urdf).segment("b").joint.axis == (0.0, 1.0, 0.0)
+
+
+def test_huge_weights_are_refused_and_an_unwritten_answer_is_never_returned():
+    # task and joint weights of 1e300: the weighted squared error overflowed, the kernel never found a best
+    # q, and the result held uninitialised memory (errors of 4.7e-310, or NaN, from run to run)
+    targets = {
+        t: np.broadcast_to(ROBOT.fk(ROBOT.sample_q(seed=10 + k), t), (2, 4, 4)) for k, t in enumerate(["r_hand"])
+    }
+    with raises(ModelError, r"task_weights must be <= 1e\+12"):
+        ROBOT.ik(targets, task_weights=np.full(6, 1e300), max_iter=10)
+    with raises(ModelError, r"joint weights must be <= 1e\+12"):
+        ROBOT.ik(targets, joint_weights=np.full(ROBOT.nq, 1e300), max_iter=10)
+    with raises(ModelError, r"joint weights must be <= 1e\+12"):
+        CHAIN.ik(TARGET, Q0, joint_weights={"r_elbow": 1e13})
+    # below the validation, the solver's answer is the start where the kernel wrote none, with its true errors
+    from icubkin.ik.position import solve_default
+
+    T = np.broadcast_to(TARGET, (2, 4, 4))
+    res = solve_default(
+        CHAIN_MODEL, ("r_hand",), [T], Q0, [np.full(6, 1e300)], np.ones(CHAIN.nq),
+        tol_pos=1e-5, tol_rot=1e-4, max_iter=10, seed=0,
+    )  # fmt: skip
+    assert not np.any(res.success)
+    np.testing.assert_array_equal(res.q, np.broadcast_to(Q0, (2, CHAIN.nq)))
+    pos, _ = icubkin.ik.pose_errors(CHAIN.fk(Q0), TARGET)
+    np.testing.assert_allclose(res.pos_error, [pos, pos], rtol=1e-9)

@@ -114,8 +114,9 @@ def honest_ik(res, model, tips, targets, tw, tol_pos, tol_rot, default: bool, ba
     tol_rot=TOLS,
     max_iter=st.one_of(st.integers(0, 200), st.integers(-2, 200), st.sampled_from([2.5, True, "10", 2**70, None])),
     tree=st.booleans(),
+    free=st.booleans(),
 )
-def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter, tree):
+def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter, tree, free):
     rng = np.random.default_rng(seed)
     robot, model = (ROBOT, TREE) if tree else (CHAIN, CHAIN_MODEL)
     tips = TIPS[: len(faults)] if tree else ("r_hand",)
@@ -130,7 +131,8 @@ def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter,
     if isinstance(max_iter, int) and max_iter > 200:  # a huge budget must be refused, not run
         opts["max_iter"] = 2**70
     start = None if q0 is None else build(q0, robot.nq)
-    res = attempt(robot.ik, targets, start, **opts)
+    # the free function over the compiled model, or the friendly view (chain.ik, tree.ik) that forwards to it
+    res = attempt(icubkin.ik.ik, model, targets, start, **opts) if free else attempt(robot.ik, targets, start, **opts)
     if res is None:
         return
     assert np.shape(res.success) == np.broadcast_shapes(*(np.shape(p)[:-2] for p in poses))
@@ -191,8 +193,9 @@ def test_ik_kdl_methods(seed, fault, method, q0, jw, tol, max_iter, velocity):
     eps=TOLS,
     tree=st.booleans(),
     null=st.booleans(),
+    view=st.booleans(),
 )
-def test_ik_velocity(q, twist, tw, jw, method, lam, eps, tree, null):
+def test_ik_velocity(q, twist, tw, jw, method, lam, eps, tree, null, view):
     rng = np.random.default_rng(q[4])
     model, robot, tip = (TREE, ROBOT, "r_hand") if tree else (CHAIN_MODEL, CHAIN, None)
     qq, v = build(q, robot.nq), build(twist, 6)
@@ -207,7 +210,10 @@ def test_ik_velocity(q, twist, tw, jw, method, lam, eps, tree, null):
             opts[name] = val
     if null:
         opts["q_preferred"] = robot.clip(robot.neutral())
-    qd = attempt(icubkin.ik.ik_velocity, model, qq, v, **opts)
+    if view and not tree:  # the friendly view
+        qd = attempt(CHAIN.ik_velocity, qq, v, **{k: w for k, w in opts.items() if k != "tip"})
+    else:
+        qd = attempt(icubkin.ik.ik_velocity, model, qq, v, **opts)
     if qd is not None:
         check_finite(qd)
         assert np.shape(qd)[-1] == robot.nq

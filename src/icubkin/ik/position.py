@@ -128,7 +128,8 @@ def solve_default(
     lo, up = model.lower, model.upper
     if B == 1:
         Q = np.empty((1, n)) if data is None else data.for_model(model).q[None]
-        errs = np.empty((1, k, 2))
+        Q[0] = Q0[0]  # the kernel writes its best q; should it find none (a non-finite error), the start stands
+        errs = np.full((1, k, 2), np.nan)
         work = np.empty(kernel.work_size(n, k)) if data is None else data.work(kernel.work_size(n, k))
         st, it = kernel.solve_one(
             ints,
@@ -155,8 +156,8 @@ def solve_default(
             )
         status, iters = np.array([st], dtype=np.int64), np.array([it], dtype=np.int64)
     else:
-        Q = np.empty((B, n))
-        errs = np.empty((B, k, 2))
+        Q = Q0.copy()  # as above: rows the kernel does not write keep their start
+        errs = np.full((B, k, 2), np.nan)
         status = np.empty(B, dtype=np.int64)
         iters = np.empty(B, dtype=np.int64)
         if B:
@@ -182,6 +183,12 @@ def solve_default(
                 status,
                 iters,
             )
+    unset = ~np.isfinite(errs).all(axis=(1, 2))
+    if unset.any():  # never report an error the kernel did not compute: measure it at the q returned
+        for t, tip in enumerate(tips):
+            p, r = weighted_errors(fk(model, Q[unset], tip), T[unset, t], task_weights[t])
+            errs[unset, t, 0], errs[unset, t, 1] = p, r
+        status[unset & (status == kernel.CONVERGED)] = kernel.STALLED
     success = status == kernel.CONVERGED
     reasons = np.array([_STATUS[int(v)] for v in status], dtype=object)
     # An honest reason for a failure: a target farther than the tip can ever be.

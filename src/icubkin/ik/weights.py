@@ -25,7 +25,11 @@ from .. import options
 from ..errors import ModelError, NonFiniteError, ShapeError, UnknownNameError
 from ..options import real_array
 
-__all__ = ["task_weight_vector", "joint_weight_vector", "TASK_PRESETS"]
+__all__ = ["task_weight_vector", "joint_weight_vector", "TASK_PRESETS", "MAX_WEIGHT"]
+
+#: the largest weight accepted: with errors below ~1e9 (targets are within 1e9 m) the weighted squared
+#: errors stay far inside float64 (1e42 << 1e308); above it they overflow and the solver has no answer
+MAX_WEIGHT = 1e12
 
 #: named task weights
 TASK_PRESETS = {"pose": (1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "position": (1.0, 1.0, 1.0, 0.0, 0.0, 0.0)}
@@ -58,6 +62,8 @@ def task_weight_vector(w) -> np.ndarray:
         raise NonFiniteError(f"task_weights hold NaN or infinity: {v.tolist()}")
     if np.any(v < 0):
         raise ModelError(f"task_weights must be >= 0, got {v.tolist()}")
+    if np.any(v > MAX_WEIGHT):
+        raise ModelError(f"task_weights must be <= {MAX_WEIGHT:.0e} (weights are relative), got {v.tolist()}")
     if not np.any(v > 0):
         raise ModelError("task_weights are all zero: nothing to solve for")
     return np.array(v, dtype=np.float64)
@@ -96,4 +102,6 @@ def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[st
         raise NonFiniteError(f"joint weights hold NaN or infinity: {w.tolist()}")
     if np.any(w < 0):
         raise ModelError(f"joint weights must be >= 0, got {w.tolist()}")
+    if np.any(w > MAX_WEIGHT):
+        raise ModelError(f"joint weights must be <= {MAX_WEIGHT:.0e} (weights are relative), got {w.tolist()}")
     return w
