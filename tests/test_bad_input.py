@@ -631,3 +631,27 @@ def test_huge_weights_are_refused_and_an_unwritten_answer_is_never_returned():
     np.testing.assert_array_equal(res.q, np.broadcast_to(Q0, (2, CHAIN.nq)))
     pos, _ = icubkin.ik.pose_errors(CHAIN.fk(Q0), TARGET)
     np.testing.assert_allclose(res.pos_error, [pos, pos], rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: spatial.compose(np.diag([1e300, 1.0, 1.0, 1.0]), np.diag([1e300, 1.0, 1.0, 1.0])),
+        lambda: spatial.inverse(np.full((4, 4), 1e300)),
+        lambda: spatial.diff(spatial.translation(-1e308, 0, 0), spatial.translation(1e308, 0, 0)),
+    ],
+    ids=["compose", "inverse", "diff"],
+)
+def test_an_answer_that_overflows_is_refused(call):
+    # finite inputs, infinite answers: these returned inf (found at 3*10^5 fuzz cases)
+    with raises(NonFiniteError, r"the answer overflows float64"):
+        call()
+
+
+def test_a_huge_matrix_reads_as_its_nearest_rotation_without_overflow():
+    import warnings
+
+    R = spatial.from_rpy(0.3, -0.2, 1.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # scipy's matmul overflowed (a RuntimeWarning), luckily harmless
+        np.testing.assert_allclose(spatial.to_quat(R * 1e300), spatial.to_quat(R), atol=1e-15)

@@ -84,6 +84,13 @@ def translation(x=0.0, y=0.0, z=0.0) -> np.ndarray:
     return frame(position=np.stack(_broadcast(*xyz), axis=-1))
 
 
+def _finite_answer(out: np.ndarray, what: str, why: str) -> np.ndarray:
+    """``out``, unless the arithmetic overflowed: then NonFiniteError (finite inputs, infinite answer)."""
+    if not np.all(np.isfinite(out)):
+        raise NonFiniteError(f"{what}: the answer overflows float64: {why}")
+    return out
+
+
 def _broadcast(*arrays: np.ndarray) -> list[np.ndarray]:
     try:
         return list(np.broadcast_arrays(*arrays))
@@ -96,7 +103,11 @@ def _rotations(T, name: str = "frame") -> np.ndarray:
     a = _arr(T, name)
     if a.ndim < 2 or a.shape[-2:] not in ((3, 3), (4, 4)):
         raise ShapeError(f"{name} must have shape (..., 4, 4) or (..., 3, 3), got {a.shape}")
-    return a[..., :3, :3]
+    R = a[..., :3, :3]
+    # scipy reads a matrix that is no rotation as its nearest rotation, which a positive scale does not
+    # change; scaled down, huge entries do not overflow there (rotations, entries <= 1, are left as they are)
+    scale = np.abs(R).max(axis=(-2, -1), keepdims=True, initial=0.0)
+    return R / np.where(scale > 2.0, scale, 1.0)
 
 
 def _scipy(make, what: str):
@@ -186,9 +197,10 @@ def inverse(T) -> np.ndarray:
     Rt = np.swapaxes(T[..., :3, :3], -1, -2)
     out = np.zeros_like(T)
     out[..., :3, :3] = Rt
-    out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
+    with np.errstate(over="ignore", invalid="ignore"):  # refused just below
+        out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
     out[..., 3, 3] = 1.0
-    return out
+    return _finite_answer(out, "inverse", "the frames' entries are too large (not rigid frames?)")
 
 
 def compose(*frames) -> np.ndarray:
@@ -201,10 +213,11 @@ def compose(*frames) -> np.ndarray:
     out = arrs[0]
     for f in arrs[1:]:
         try:
-            out = out @ f
+            with np.errstate(over="ignore", invalid="ignore"):  # refused just below
+                out = out @ f
         except ValueError:
             raise ShapeError(f"frames of batch shapes {out.shape[:-2]} and {f.shape[:-2]} do not broadcast") from None
-    return out
+    return _finite_answer(out, "compose", "the frames' entries are too large (not rigid frames?)")
 
 
 def _batched_rotation(R: np.ndarray) -> tuple[Rotation, tuple[int, ...]]:
@@ -278,8 +291,10 @@ def diff(T1, T2, dt: float = 1.0) -> np.ndarray:
     rel = np.swapaxes(R1, -1, -2) @ R2
     w_local = to_axis_angle(rel)
     w = np.einsum("...ij,...j->...i", R1, w_local)
-    v = T2[..., :3, 3] - T1[..., :3, 3]
-    return np.concatenate(np.broadcast_arrays(v, w), axis=-1) / dt
+    with np.errstate(over="ignore", invalid="ignore"):  # refused just below
+        v = T2[..., :3, 3] - T1[..., :3, 3]
+        twist = np.concatenate(_broadcast(v, w), axis=-1) / dt
+    return _finite_answer(twist, "diff", "the frames are too far apart, or dt too small")
 
 
 def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
