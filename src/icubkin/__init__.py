@@ -14,11 +14,13 @@ from . import ik as _ik  # the subpackage (icubkin.ik.ik is its entry point; no 
 from . import kinematics as _kinematics
 from . import spatial
 from .errors import (
+    ArgumentTypeError,
     DTypeError,
     DuplicateNameError,
     IcubkinError,
     InvalidFrameError,
     JointLimitError,
+    MemoryLimitError,
     ModelError,
     NonFiniteError,
     ShapeError,
@@ -82,6 +84,8 @@ __all__ = [
     "IcubkinError",
     "ShapeError",
     "DTypeError",
+    "ArgumentTypeError",
+    "MemoryLimitError",
     "NonFiniteError",
     "InvalidFrameError",
     "UnknownNameError",

@@ -21,10 +21,15 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .. import options
 from ..errors import ModelError, NonFiniteError, ShapeError, UnknownNameError
 from ..options import real_array
 
-__all__ = ["task_weight_vector", "joint_weight_vector", "TASK_PRESETS"]
+__all__ = ["task_weight_vector", "joint_weight_vector", "TASK_PRESETS", "MAX_WEIGHT"]
+
+#: the largest weight accepted: with errors below ~1e9 (targets are within 1e9 m) the weighted squared
+#: errors stay far inside float64 (1e42 << 1e308); above it they overflow and the solver has no answer
+MAX_WEIGHT = 1e12
 
 #: named task weights
 TASK_PRESETS = {"pose": (1.0, 1.0, 1.0, 1.0, 1.0, 1.0), "position": (1.0, 1.0, 1.0, 0.0, 0.0, 0.0)}
@@ -57,6 +62,8 @@ def task_weight_vector(w) -> np.ndarray:
         raise NonFiniteError(f"task_weights hold NaN or infinity: {v.tolist()}")
     if np.any(v < 0):
         raise ModelError(f"task_weights must be >= 0, got {v.tolist()}")
+    if np.any(v > MAX_WEIGHT):
+        raise ModelError(f"task_weights must be <= {MAX_WEIGHT:.0e} (weights are relative), got {v.tolist()}")
     if not np.any(v > 0):
         raise ModelError("task_weights are all zero: nothing to solve for")
     return np.array(v, dtype=np.float64)
@@ -65,7 +72,7 @@ def task_weight_vector(w) -> np.ndarray:
 def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[str] = ()) -> np.ndarray:
     """Joint weights (n,) from None (all 1), n values, or ``{joint name: weight}``; ``frozen`` names get 0."""
     n = len(names)
-    frozen = tuple(frozen)
+    frozen = options.names(frozen, "frozen")
     if joint_weights is None and not frozen:
         return _ones(n)
     if joint_weights is None:
@@ -76,7 +83,10 @@ def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[st
         for nm, v in joint_weights.items():
             if nm not in index:
                 raise UnknownNameError(nm, names, "joint")
-            w[index[nm]] = float(real_array(v, f"joint weight of {nm!r}"))
+            a = real_array(v, f"joint weight of {nm!r}")
+            if a.ndim != 0:
+                raise ShapeError(f"the joint weight of {nm!r} must be one number, got shape {a.shape}")
+            w[index[nm]] = a
     else:
         w = np.array(real_array(joint_weights, "joint_weights"), dtype=np.float64)
         if w.shape != (n,):
@@ -92,4 +102,6 @@ def joint_weight_vector(joint_weights, names: Sequence[str], frozen: Iterable[st
         raise NonFiniteError(f"joint weights hold NaN or infinity: {w.tolist()}")
     if np.any(w < 0):
         raise ModelError(f"joint weights must be >= 0, got {w.tolist()}")
+    if np.any(w > MAX_WEIGHT):
+        raise ModelError(f"joint weights must be <= {MAX_WEIGHT:.0e} (weights are relative), got {w.tolist()}")
     return w

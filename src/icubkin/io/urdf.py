@@ -127,6 +127,8 @@ def _read_source(source, max_bytes: int) -> tuple[bytes, str]:
             raise UrdfError(f"no such URDF file: {where}") from None
         except OSError as exc:
             raise UrdfError(f"cannot read {where}: {exc.strerror or exc}") from None
+        except ValueError as exc:  # a NUL character: no file system has such a path
+            raise UrdfError(f"not a file path, nor XML text: {where[:80]!r} ({exc})") from None
         if not path.is_file():
             raise UrdfError(f"{where} is not a file")
         if size > max_bytes:
@@ -161,6 +163,8 @@ def _parse_xml(data: bytes, where: str):
         ) from None
     except ET.ParseError as exc:
         raise UrdfError(f"{where}: not well-formed XML: {exc}") from None
+    except (LookupError, ValueError) as exc:  # an unknown encoding in the XML declaration, say
+        raise UrdfError(f"{where}: cannot be parsed: {exc}") from None
 
 
 @dataclass
@@ -261,7 +265,7 @@ def read_urdf(
         a_el = el.find("axis")
         if a_el is not None and jtype in ("revolute", "continuous", "prismatic"):
             axis = np.array(_numbers(a_el.get("xyz", "1 0 0"), 3, f"{what}: <axis xyz>"))
-            n = float(np.linalg.norm(axis))
+            n = math.hypot(*axis)  # no overflow for a huge axis
             if n < 1e-12:
                 raise UrdfError(f"{where}: {what} has a zero axis")
             axis = axis / n
