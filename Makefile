@@ -25,7 +25,7 @@ demo: install
 	$(VENV)/bin/icubkin reproduce --out report
 
 test: install oracle
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n auto  # pytest-xdist: one worker per core
 
 lint: install
 	$(VENV)/bin/ruff check src tests
