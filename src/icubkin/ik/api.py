@@ -18,6 +18,8 @@ option           default method                              KDL's methods (``nr
 ``seed``         0: seeds the random restarts                refused (KDL's solvers are deterministic)
 ``velocity``     refused                                     ``nr``/``nr_jl``: the velocity solver's
                                                              options (``method``, ``lam``, ``eps``)
+``timeout``      None: a wall-clock budget [s] per target,   refused (KDL's solvers count iterations)
+                 checked once per iteration
 ===============  ==========================================  ========================================
 
 ``task_weights`` and ``joint_weights`` mean the same on every path (:mod:`icubkin.ik.weights`);
@@ -89,6 +91,7 @@ def ik(
     max_iter=_UNSET,
     seed=_UNSET,
     velocity=_UNSET,
+    timeout=_UNSET,
     data: Data | None = None,
 ) -> IKResult:
     """Joint values that put one tip (a chain) or several tips (a tree) on their targets.
@@ -103,6 +106,9 @@ def ik(
             tips, one for all or ``{tip: weights}``. joint_weights: (nq,) or ``{name: w}``.
             frozen: joint names that must not move. (See :mod:`icubkin.ik.weights`.)
         tol_pos, tol_rot, max_iter, seed, velocity: see the module's table.
+        timeout: the default method's wall-clock budget per target [s] (finite, > 0; None = none):
+            when it runs out, the best q so far comes back with reason ``"time budget"``.
+            KDL's methods refuse it.
         data: a :class:`~icubkin.kinematics.Data` for the default method's allocation-free path
             (one target): its buffers hold the answer until the next call.
 
@@ -112,7 +118,10 @@ def ik(
     """
     model = as_model(model)
     m = options.choice(IKMethod, method, "IK method")
+    if timeout is None:
+        timeout = _UNSET
     given = {"tol_pos": tol_pos, "tol_rot": tol_rot, "max_iter": max_iter, "seed": seed, "velocity": velocity}
+    given["timeout"] = timeout
     if isinstance(targets, Mapping):
         if not targets:
             raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
@@ -130,7 +139,7 @@ def ik(
     iters = options.count(max_iter, "max_iter") if max_iter is not _UNSET else None
     weights = joint_weight_vector(joint_weights, model.joint_names, frozen)
     if m is IKMethod.DEFAULT:
-        _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed"})
+        _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed", "timeout"})
         from .position import solve_default
 
         tws = _task_weights(task_weights, tips)
@@ -145,6 +154,7 @@ def ik(
             tol_rot=1e-4 if tol_r is None else tol_r,
             max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
             seed=0 if seed is _UNSET else options.seed_value(seed),
+            timeout=None if timeout is _UNSET else options.positive(timeout, "timeout"),
             data=data,
         )
     if data is not None:

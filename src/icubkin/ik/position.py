@@ -27,6 +27,7 @@ _STATUS = {
     kernel.CONVERGED: IKReason.CONVERGED,
     kernel.MAX_ITERATIONS: IKReason.MAX_ITERATIONS,
     kernel.STALLED: IKReason.STALLED,
+    kernel.TIME_BUDGET: IKReason.TIME_BUDGET,
 }
 _SEED_MIX = np.uint64(0x100000001B3)
 
@@ -98,6 +99,7 @@ def solve_default(
     tol_rot: float,
     max_iter: int,
     seed: int,
+    timeout: float | None = None,
     data: Data | None = None,
 ) -> IKResult:
     """Solve for several tips of one model at once.
@@ -110,6 +112,9 @@ def solve_default(
         tol_pos [m], tol_rot [rad]: success thresholds on each tip's weighted errors.
         max_iter: iterations over all restarts; each attempt has ``60 + 4 n_used`` before a restart.
         seed: seeds the restarts; problem b of a batch uses the stream ``(seed, b)``.
+        timeout: a wall-clock budget [s] per target (None: none), counted from the start of that
+            target's solve and checked once per iteration: when it runs out, the best q so far is
+            returned with reason ``"time budget"`` (success only if it meets the tolerances).
         data: a :class:`~icubkin.kinematics.Data` whose buffers one target's solve reuses.
     """
     k = len(tips)
@@ -125,6 +130,8 @@ def solve_default(
     attempt_iter = 60 + 4 * int(np.count_nonzero(s))
     ints, geo, starts = _stacked(model, tips)
     tw = np.ascontiguousarray(task_weights[0][None] if k == 1 else np.stack(task_weights), dtype=np.float64)
+    tw = tw * _position_scales(model, tips)
+    budget = np.inf if timeout is None else float(timeout)
     lo, up = model.lower, model.upper
     if B == 1:
         Q = np.empty((1, n)) if data is None else data.for_model(model).q[None]
@@ -145,6 +152,7 @@ def solve_default(
             max_iter,
             attempt_iter,
             np.uint64(seed) * _SEED_MIX,
+            budget,
             Q[0],
             errs[0],
             work,
@@ -177,6 +185,7 @@ def solve_default(
                 max_iter,
                 attempt_iter,
                 seeds,
+                budget,
                 Q,
                 errs,
                 status,
@@ -184,14 +193,37 @@ def solve_default(
             )
     success = status == kernel.CONVERGED
     reasons = np.array([_STATUS[int(v)] for v in status], dtype=object)
-    # An honest reason for a failure: a target farther than the tip can ever be.
+    # An honest reason for a failure: a target farther than the tip can ever be (unless the time
+    # budget stopped the solver: then that is why it stopped, and the reason says so)
     for t, tip in enumerate(tips if not success.all() else ()):
         origin, reach = model.reach_bound(tip)
         far = np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
-        reasons[far & ~success] = IKReason.OUT_OF_REACH
+        reasons[far & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH
     pos = errs[:, :, 0].max(axis=1) if k else np.zeros(B)
     rot = errs[:, :, 1].max(axis=1) if k else np.zeros(B)
     return IKResult.build(Q, success, pos, rot, iters, reasons, batch)
+
+
+def _position_scales(model: Model, tips: tuple[str, ...]) -> np.ndarray:
+    """(k, 6) factors on the task weights: position rows per ``reach / 3`` of the tip's path, rotation rows 1.
+
+    The kernel minimises ``|W e|^2`` with e in metres and radians; a 0.5 m arm's position errors
+    are then small next to its rotation errors, and the solver turns the hand first and drags the
+    arm into its limits. Measuring positions in thirds of the reach (a rotation of 1 rad moves a
+    point at that distance by as much) took the 10-joint arm from 11.9 to 9.5 iterations per random
+    target and the 7-joint one from 18.7 to 14.1 (bench/README.md). A reachable target's solutions
+    are the same; for an unreachable one, it is the compromise that these units make best.
+    """
+    cache = model.cache.setdefault("ik_position_scales", {})
+    hit = cache.get(tips)
+    if hit is None:
+        hit = np.ones((len(tips), 6))
+        for t, tip in enumerate(tips):
+            reach = model.reach_bound(tip)[1]
+            if np.isfinite(reach) and reach > 0.0:
+                hit[t, :3] = 3.0 / reach
+        cache[tips] = hit
+    return hit
 
 
 def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch) -> IKResult:

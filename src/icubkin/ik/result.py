@@ -36,8 +36,8 @@ class IKResult:
             orientation [rad] (the default method: the rotation vector's norm on the
             weighted axes; 0 for a position-only task).
         iterations: (...) iterations used (summed over restarts).
-        reason: (...) :class:`IKReason` values, as strings. ``TIME_BUDGET`` is reserved:
-            the solvers have iteration budgets, not wall-clock ones.
+        reason: (...) :class:`IKReason` values, as strings. ``TIME_BUDGET``: the default
+            method's ``timeout`` ran out first (the best q so far is returned).
     """
 
     q: np.ndarray

@@ -8,13 +8,14 @@ twist to the target, in the base frame), by the damped step
 
     (J^T W J + lambda I) dz = J^T W e,   dq = s * dz,   q <- clip(q + dq, lower, upper)
 
-with ``lambda = mu (E + w_bar)`` (Sugihara's damping, E = half the weighted
-squared error) and ``mu`` adapted by accepting or rejecting steps. Joints at
-a limit whose step points outward are held for that step (an active set), so
-the solver slides along the limits instead of stalling against them, which is
-what KDL's NR_JL clamping does. When an attempt stops making progress, the
-solver restarts from a random configuration within the limits (a seeded
-splitmix64 stream per problem, so results do not depend on batching or threads).
+solved in the smaller of the task and joint spaces (:mod:`icubkin.kernels._lm`), with
+``lambda = mu (E + w_bar)`` (Sugihara's damping, E = half the weighted squared error) and ``mu``
+adapted by accepting or rejecting steps. Joints at a limit whose step points outward are held
+for that step (an active set), so the solver slides along the limits instead of stalling against
+them, which is what KDL's NR_JL clamping does. When an attempt stops making progress, the solver
+restarts from a random configuration within the limits (a seeded splitmix64 stream per problem,
+so results do not depend on batching or threads). An optional wall-clock budget per problem is
+checked once per iteration (:mod:`icubkin.kernels.clock`).
 """
 
 from __future__ import annotations
@@ -24,9 +25,23 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .jacobian import jacobian_path
+from ._lm import damped_step, damped_step6
+from ._step import FIXED, PRISMATIC, step
+from ._trig import LARGE, sincos_small
+from .clock import monotonic
 
-CONVERGED, MAX_ITERATIONS, STALLED = 0, 1, 2
+CONVERGED, MAX_ITERATIONS, STALLED, TIME_BUDGET = 0, 1, 2, 3
+
+# When to give up an attempt and restart (measured on 20,000 random reachable targets per arm,
+# bench/README.md): after _STALL_N iterations without a relative improvement of _STALL_REL, or when
+# E did not halve (_CHECK_FACTOR) over the last _CHECK_EVERY iterations. A converging attempt
+# gains orders of magnitude per few iterations; a failing one (a local minimum against the limits)
+# crawls, and its iterations are better spent on a fresh start.
+_STALL_N = 6
+_STALL_REL = 1e-3
+_CHECK_EVERY = 5
+_CHECK_FACTOR = 0.5
+_CHUNK = 32  # problems per scratch buffer in a batch
 
 
 @njit(cache=True, inline="always")
@@ -39,18 +54,9 @@ def _splitmix(state):
     return state, (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
-def rotation_error(R, Rt, out):
-    """Rotation vector of ``Rt @ R^T`` (base frame) into ``out[0:3]``; returns its angle [rad]."""
-    e00 = Rt[0, 0] * R[0, 0] + Rt[0, 1] * R[0, 1] + Rt[0, 2] * R[0, 2]
-    e01 = Rt[0, 0] * R[1, 0] + Rt[0, 1] * R[1, 1] + Rt[0, 2] * R[1, 2]
-    e02 = Rt[0, 0] * R[2, 0] + Rt[0, 1] * R[2, 1] + Rt[0, 2] * R[2, 2]
-    e10 = Rt[1, 0] * R[0, 0] + Rt[1, 1] * R[0, 1] + Rt[1, 2] * R[0, 2]
-    e11 = Rt[1, 0] * R[1, 0] + Rt[1, 1] * R[1, 1] + Rt[1, 2] * R[1, 2]
-    e12 = Rt[1, 0] * R[2, 0] + Rt[1, 1] * R[2, 1] + Rt[1, 2] * R[2, 2]
-    e20 = Rt[2, 0] * R[0, 0] + Rt[2, 1] * R[0, 1] + Rt[2, 2] * R[0, 2]
-    e21 = Rt[2, 0] * R[1, 0] + Rt[2, 1] * R[1, 1] + Rt[2, 2] * R[1, 2]
-    e22 = Rt[2, 0] * R[2, 0] + Rt[2, 1] * R[2, 1] + Rt[2, 2] * R[2, 2]
+@njit(cache=True, inline="always")
+def _log_rotation(e00, e01, e02, e10, e11, e12, e20, e21, e22):
+    """Rotation vector (x, y, z) and angle [rad] of the rotation matrix E given by its rows."""
     sx, sy, sz = e21 - e12, e02 - e20, e10 - e01
     c = 0.5 * (e00 + e11 + e22 - 1.0)
     c = min(1.0, max(-1.0, c))
@@ -58,64 +64,169 @@ def rotation_error(R, Rt, out):
     angle = math.atan2(s, c)
     if angle < 1e-6:
         k = 0.5 * (1.0 + angle * angle / 6.0)
-        out[0], out[1], out[2] = k * sx, k * sy, k * sz
-    elif angle < math.pi - 1e-5:
+        return k * sx, k * sy, k * sz, angle
+    if angle < math.pi - 1e-5:
         k = angle / (2.0 * s)
-        out[0], out[1], out[2] = k * sx, k * sy, k * sz
+        return k * sx, k * sy, k * sz, angle
+    # near pi the skew part vanishes: the axis is the dominant column of (E + E^T)/2 - c I
+    d0, d1, d2 = e00 - c, e11 - c, e22 - c
+    if d0 >= d1 and d0 >= d2:
+        ax, ay, az = d0, 0.5 * (e01 + e10), 0.5 * (e02 + e20)
+    elif d1 >= d2:
+        ax, ay, az = 0.5 * (e01 + e10), d1, 0.5 * (e12 + e21)
     else:
-        # near pi the skew part vanishes: the axis is the dominant column of (E + E^T)/2 - c I
-        d0, d1, d2 = e00 - c, e11 - c, e22 - c
-        if d0 >= d1 and d0 >= d2:
-            ax, ay, az = d0, 0.5 * (e01 + e10), 0.5 * (e02 + e20)
-        elif d1 >= d2:
-            ax, ay, az = 0.5 * (e01 + e10), d1, 0.5 * (e12 + e21)
-        else:
-            ax, ay, az = 0.5 * (e02 + e20), 0.5 * (e12 + e21), d2
-        n = math.sqrt(ax * ax + ay * ay + az * az)
-        sign = 1.0 if ax * sx + ay * sy + az * sz >= 0.0 else -1.0
-        out[0], out[1], out[2] = sign * angle * ax / n, sign * angle * ay / n, sign * angle * az / n
+        ax, ay, az = 0.5 * (e02 + e20), 0.5 * (e12 + e21), d2
+    n = math.sqrt(ax * ax + ay * ay + az * az)
+    sign = 1.0 if ax * sx + ay * sy + az * sz >= 0.0 else -1.0
+    return sign * angle * ax / n, sign * angle * ay / n, sign * angle * az / n, angle
+
+
+@njit(cache=True, inline="always")
+def _relative(R, Rt):
+    """The nine entries of ``Rt @ R^T`` (row-major), for 3x3 arrays (or the top-left block of 4x4 ones)."""
+    return (
+        Rt[0, 0] * R[0, 0] + Rt[0, 1] * R[0, 1] + Rt[0, 2] * R[0, 2],
+        Rt[0, 0] * R[1, 0] + Rt[0, 1] * R[1, 1] + Rt[0, 2] * R[1, 2],
+        Rt[0, 0] * R[2, 0] + Rt[0, 1] * R[2, 1] + Rt[0, 2] * R[2, 2],
+        Rt[1, 0] * R[0, 0] + Rt[1, 1] * R[0, 1] + Rt[1, 2] * R[0, 2],
+        Rt[1, 0] * R[1, 0] + Rt[1, 1] * R[1, 1] + Rt[1, 2] * R[1, 2],
+        Rt[1, 0] * R[2, 0] + Rt[1, 1] * R[2, 1] + Rt[1, 2] * R[2, 2],
+        Rt[2, 0] * R[0, 0] + Rt[2, 1] * R[0, 1] + Rt[2, 2] * R[0, 2],
+        Rt[2, 0] * R[1, 0] + Rt[2, 1] * R[1, 1] + Rt[2, 2] * R[1, 2],
+        Rt[2, 0] * R[2, 0] + Rt[2, 1] * R[2, 1] + Rt[2, 2] * R[2, 2],
+    )
+
+
+@njit(cache=True)
+def rotation_error(R, Rt, out):
+    """Rotation vector of ``Rt @ R^T`` (base frame) into ``out[0:3]``; returns its angle [rad]."""
+    e00, e01, e02, e10, e11, e12, e20, e21, e22 = _relative(R, Rt)
+    x, y, z, angle = _log_rotation(e00, e01, e02, e10, e11, e12, e20, e21, e22)
+    out[0], out[1], out[2] = x, y, z
     return angle
 
 
-@njit(cache=True)
-def _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs):
-    """Stacked weighted residual ``e`` (6k,) and Jacobian ``J`` (6k, n); per-tip errors into ``errs`` (k, 2).
+@njit(cache=True, inline="always")
+def _tip(ints, geo, a, b, q, S, C, J, r, zero):
+    """FK and Jacobian of the path ``ints[a:b]`` at q: the Jacobian into rows r..r+5 of J.
 
-    Returns half the weighted squared error.
+    Returns the tip frame's first three rows (12 scalars). The same arithmetic as
+    :func:`icubkin.kernels.jacobian.jacobian_path_into` (the same :func:`step`), without slicing:
+    ``zero`` clears the rows first, for a tip whose path misses some joints (a tree's).
     """
-    k = starts.shape[0] - 1
+    if zero:
+        for i in range(6):
+            for j in range(J.shape[1]):
+                J[r + i, j] = 0.0
+    p00, p01, p02, p03 = 1.0, 0.0, 0.0, 0.0
+    p10, p11, p12, p13 = 0.0, 1.0, 0.0, 0.0
+    p20, p21, p22, p23 = 0.0, 0.0, 1.0, 0.0
+    for k in range(a, b):
+        jt = ints[k, 1]
+        j = ints[k, 2]
+        v = 0.0
+        sn, cs = 0.0, 1.0
+        if jt != FIXED:
+            v = q[j]
+            if jt != PRISMATIC:
+                sn, cs = S[j], C[j]
+        (p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, ox, oy, oz, zx, zy, zz) = step(
+            p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23, jt, v, sn, cs, geo[k]
+        )
+        if jt != FIXED:
+            J[r, j], J[r + 1, j], J[r + 2, j] = ox, oy, oz
+            J[r + 3, j], J[r + 4, j], J[r + 5, j] = zx, zy, zz
+    for k in range(a, b):
+        jt = ints[k, 1]
+        if jt == FIXED:
+            continue
+        j = ints[k, 2]
+        zx, zy, zz = J[r + 3, j], J[r + 4, j], J[r + 5, j]
+        if jt == PRISMATIC:
+            J[r, j], J[r + 1, j], J[r + 2, j] = zx, zy, zz
+            J[r + 3, j], J[r + 4, j], J[r + 5, j] = 0.0, 0.0, 0.0
+        else:
+            dx, dy, dz = p03 - J[r, j], p13 - J[r + 1, j], p23 - J[r + 2, j]
+            J[r, j] = zy * dz - zz * dy
+            J[r + 1, j] = zz * dx - zx * dz
+            J[r + 2, j] = zx * dy - zy * dx
+    return p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23
+
+
+@njit(cache=True, inline="always")
+def _evaluate(ints, geo, starts, flags, targets, tw, q, S, C, J, e, errs):
+    """Weighted residual ``e`` (6k,) and Jacobian ``J`` (6k, n) at q; per-tip errors into ``errs`` (k, 2).
+
+    ``flags[t]``: bit 1 = tip t's six weights are all 1 (nothing to weigh), bit 2 = its path misses
+    some joints. Returns half the weighted squared error.
+    """
     n = q.shape[0]
+    for j in range(n):  # branch-free, so it vectorises; the rare large angle is redone below
+        S[j], C[j] = sincos_small(q[j])
+    for j in range(n):
+        if not (abs(q[j]) < LARGE):
+            S[j], C[j] = math.sin(q[j]), math.cos(q[j])
     E = 0.0
-    for t in range(k):
-        a, b = starts[t], starts[t + 1]
-        jacobian_path(ints[a:b], geo[a:b], q, T, Jt)
+    for t in range(starts.shape[0] - 1):
+        f = int(flags[t])
         r = 6 * t
-        dx = targets[t, 0, 3] - T[0, 3]
-        dy = targets[t, 1, 3] - T[1, 3]
-        dz = targets[t, 2, 3] - T[2, 3]
-        e[r], e[r + 1], e[r + 2] = dx, dy, dz
-        angle = rotation_error(T[:3, :3], targets[t, :3, :3], e[r + 3 : r + 6])
-        # errors on the weighted axes only (a zero weight means "do not care")
-        pe = 0.0
-        re = 0.0
-        for i in range(3):
-            if tw[t, i] > 0.0:
-                pe += e[r + i] * e[r + i]
-            if tw[t, 3 + i] > 0.0:
-                re += e[r + 3 + i] * e[r + 3 + i]
+        p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23 = _tip(
+            ints, geo, starts[t], starts[t + 1], q, S, C, J, r, (f & 2) != 0
+        )
+        e[r] = targets[t, 0, 3] - p03
+        e[r + 1] = targets[t, 1, 3] - p13
+        e[r + 2] = targets[t, 2, 3] - p23
+        e00 = targets[t, 0, 0] * p00 + targets[t, 0, 1] * p01 + targets[t, 0, 2] * p02
+        e01 = targets[t, 0, 0] * p10 + targets[t, 0, 1] * p11 + targets[t, 0, 2] * p12
+        e02 = targets[t, 0, 0] * p20 + targets[t, 0, 1] * p21 + targets[t, 0, 2] * p22
+        e10 = targets[t, 1, 0] * p00 + targets[t, 1, 1] * p01 + targets[t, 1, 2] * p02
+        e11 = targets[t, 1, 0] * p10 + targets[t, 1, 1] * p11 + targets[t, 1, 2] * p12
+        e12 = targets[t, 1, 0] * p20 + targets[t, 1, 1] * p21 + targets[t, 1, 2] * p22
+        e20 = targets[t, 2, 0] * p00 + targets[t, 2, 1] * p01 + targets[t, 2, 2] * p02
+        e21 = targets[t, 2, 0] * p10 + targets[t, 2, 1] * p11 + targets[t, 2, 2] * p12
+        e22 = targets[t, 2, 0] * p20 + targets[t, 2, 1] * p21 + targets[t, 2, 2] * p22
+        x, y, z, _ = _log_rotation(e00, e01, e02, e10, e11, e12, e20, e21, e22)
+        e[r + 3], e[r + 4], e[r + 5] = x, y, z
+        if f & 1:
+            pe = e[r] * e[r] + e[r + 1] * e[r + 1] + e[r + 2] * e[r + 2]
+            re = x * x + y * y + z * z
+            E += 0.5 * (pe + re)
+        else:
+            # errors on the weighted axes only (a zero weight means "do not care")
+            pe = 0.0
+            re = 0.0
+            for i in range(3):
+                if tw[t, i] > 0.0:
+                    pe += e[r + i] * e[r + i]
+                if tw[t, 3 + i] > 0.0:
+                    re += e[r + 3 + i] * e[r + 3 + i]
+            for i in range(6):
+                w = tw[t, i]  # a task weight multiplies its error component (KDL's W_x)
+                e[r + i] *= w
+                E += 0.5 * e[r + i] * e[r + i]
+                for j in range(n):
+                    J[r + i, j] *= w
         errs[t, 0] = math.sqrt(pe)
         errs[t, 1] = math.sqrt(re)
-        for i in range(6):
-            w = tw[t, i]  # a task weight multiplies its error component (KDL's W_x)
-            e[r + i] *= w
-            E += 0.5 * e[r + i] * e[r + i]
-            for j in range(n):
-                J[r + i, j] = w * Jt[i, j]
-        _ = angle
     return E
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _copy(src, dst):
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True, inline="always")
+def _keep(q, errs, q_out, errs_out):
+    for i in range(q.shape[0]):
+        q_out[i] = q[i]
+    for t in range(errs.shape[0]):
+        errs_out[t, 0] = errs[t, 0]
+        errs_out[t, 1] = errs[t, 1]
+
+
+@njit(cache=True, inline="always")
 def _converged(errs, tol_p, tol_r):
     for t in range(errs.shape[0]):
         if errs[t, 0] > tol_p or errs[t, 1] > tol_r:
@@ -123,57 +234,36 @@ def _converged(errs, tol_p, tol_r):
     return True
 
 
-@njit(cache=True)
-def _damped_step(J, e, s, held, lam, A, g, L, dz):
-    """Solve (Js^T Js + lam I) dz = Js^T e, Js = J diag(s) without held columns; dz[held] = 0."""
-    m, n = J.shape
-    for i in range(n):
-        for j in range(i + 1):
-            v = 0.0
-            if held[i] == 0.0 and held[j] == 0.0:
-                for r in range(m):
-                    v += J[r, i] * J[r, j]
-                v *= s[i] * s[j]
-            A[i, j] = v
-        gi = 0.0
-        if held[i] == 0.0:
-            for r in range(m):
-                gi += J[r, i] * e[r]
-            gi *= s[i]
-        g[i] = gi
-    for i in range(n):
-        A[i, i] += lam
-    # Cholesky A = L L^T (A is SPD: lam > 0)
-    for j in range(n):
-        d = A[j, j]
-        for p in range(j):
-            d -= L[j, p] * L[j, p]
-        d = math.sqrt(max(d, 1e-300))
-        L[j, j] = d
-        for i in range(j + 1, n):
-            v = A[i, j]
-            for p in range(j):
-                v -= L[i, p] * L[j, p]
-            L[i, j] = v / d
-    for i in range(n):
-        v = g[i]
-        for p in range(i):
-            v -= L[i, p] * dz[p]
-        dz[i] = v / L[i, i]
-    for i in range(n - 1, -1, -1):
-        v = dz[i]
-        for p in range(i + 1, n):
-            v -= L[p, i] * dz[p]
-        dz[i] = v / L[i, i]
-    for i in range(n):
-        dz[i] = 0.0 if held[i] != 0.0 else dz[i] * s[i]
+@njit(cache=True, inline="always")
+def _hold(cols, nc, q, d, lower, upper, act):
+    """Into ``act``, the columns of ``cols[:nc]`` not at a limit that ``d`` pushes outward; returns their count.
+
+    ``act`` may be ``cols`` itself (the survivors are compacted in order).
+    """
+    na = 0
+    for c in range(nc):
+        j = int(cols[c])
+        if not ((q[j] <= lower[j] and d[j] < 0.0) or (q[j] >= upper[j] and d[j] > 0.0)):
+            act[na] = j
+            na += 1
+    return na
+
+
+@njit(cache=True, inline="always")
+def _solve(J, e, s, act, na, lam, P, A, L, inv, b, x, dq):
+    """The damped step for the columns ``act[:na]``: in scalars for one tip, else by loops."""
+    if J.shape[0] == 6:
+        damped_step6(J, e, s, act, na, lam, P, dq)
+    else:
+        damped_step(J, e, s, act, na, lam, P, A, L, inv, b, x, dq)
 
 
 @njit(cache=True)
 def work_size(n, k):
     """Length of the float64 scratch vector :func:`solve_one` needs for n joints and k tips."""
     m = 6 * k
-    return 16 + 6 * n + 2 * m * n + 2 * m + 4 * k + 2 * n * n + 5 * n
+    d = max(m, n)
+    return k + 3 * m * n + 2 * m + 4 * k + 2 * d * d + 3 * d + 8 * n
 
 
 @njit(cache=True)
@@ -192,6 +282,7 @@ def solve_one(
     max_iter,
     attempt_iter,
     seed,
+    timeout,
     q_out,
     errs_out,
     work,
@@ -199,98 +290,141 @@ def solve_one(
     """Solve one problem; ``q_out`` (n,) gets the best q, ``errs_out`` (k, 2) its errors.
 
     Returns (status, iterations). ``max_iter`` bounds the total over restarts;
-    ``attempt_iter`` bounds one attempt before a restart. ``work`` is a float64 scratch vector of
-    at least :func:`work_size` entries (the caller's, so a loop allocates nothing per call).
+    ``attempt_iter`` bounds one attempt before a restart; ``timeout`` [s] bounds the wall clock
+    from this call's start (``inf``: no budget; checked once per iteration, before it starts).
+    ``work`` is a float64 scratch vector of at least :func:`work_size` entries (the caller's, so
+    a loop allocates nothing per call); every entry is written before it is read, so one buffer
+    serves problem after problem.
     """
+    timed = timeout < np.inf
+    deadline = monotonic() + timeout if timed else np.inf
     k = starts.shape[0] - 1
     n = q0.shape[0]
     m = 6 * k
+    d = max(m, n)
     o = 0
-    T = work[o : o + 16].reshape((4, 4))
-    o += 16
-    Jt = work[o : o + 6 * n].reshape((6, n))
-    o += 6 * n
-    J = work[o : o + m * n].reshape((m, n))
+    flags = work[o : o + k]
+    o += k
+    Jf = work[o : o + m * n]
+    J = Jf.reshape((m, n))
     o += m * n
-    J2 = work[o : o + m * n].reshape((m, n))
+    J2f = work[o : o + m * n]
+    J2 = J2f.reshape((m, n))
+    o += m * n
+    P = work[o : o + m * n].reshape((m, n))
     o += m * n
     e = work[o : o + m]
     o += m
     e2 = work[o : o + m]
     o += m
-    errs = work[o : o + 2 * k].reshape((k, 2))
+    errsf = work[o : o + 2 * k]
+    errs = errsf.reshape((k, 2))
     o += 2 * k
-    errs2 = work[o : o + 2 * k].reshape((k, 2))
+    errs2f = work[o : o + 2 * k]
+    errs2 = errs2f.reshape((k, 2))
     o += 2 * k
-    A = work[o : o + n * n].reshape((n, n))
-    o += n * n
-    L = work[o : o + n * n].reshape((n, n))  # only its lower triangle is read, each entry after it is written
-    o += n * n
-    g = work[o : o + n]
+    A = work[o : o + d * d].reshape((d, d))  # lower triangles only, each entry written before it is read
+    o += d * d
+    L = work[o : o + d * d].reshape((d, d))
+    o += d * d
+    inv = work[o : o + d]
+    o += d
+    b = work[o : o + d]
+    o += d
+    x = work[o : o + d]
+    o += d
+    S = work[o : o + n]
     o += n
-    dz = work[o : o + n]
+    C = work[o : o + n]
     o += n
-    held = work[o : o + n]  # 1.0 = held this step (a float vector: one scratch array for everything)
+    dq = work[o : o + n]
+    o += n
+    free = work[o : o + n]  # indices (as floats: one scratch vector for everything) of the joints that move
+    o += n
+    act = work[o : o + n]  # those of them not held at a limit this step
     o += n
     q = work[o : o + n]
     o += n
     qn = work[o : o + n]
-    q[:] = q0
+    o += n
+    for t in range(k):
+        unit = 1
+        for i in range(6):
+            if tw[t, i] != 1.0:
+                unit = 0
+        moving = 0
+        for kk in range(starts[t], starts[t + 1]):
+            moving += ints[kk, 1] != FIXED
+        flags[t] = unit + (2 if moving != n else 0)
+    nf = 0
+    for j in range(n):
+        if s[j] != 0.0:
+            free[nf] = j
+            nf += 1
+    _copy(q0, q)
     if max_iter <= 0:  # no iteration: the answer is q0, with its true errors
-        _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs)
-        q_out[:] = q
-        errs_out[:, :] = errs
+        _evaluate(ints, geo, starts, flags, targets, tw, q, S, C, J, e, errs)
+        _keep(q, errs, q_out, errs_out)
         return (CONVERGED if _converged(errs, tol_p, tol_r) else MAX_ITERATIONS), 0
     state = np.uint64(seed)
     best_E = np.inf
     total = 0
     w_bar = 1e-6
-    while total < max_iter:
-        E = _evaluate(ints, geo, starts, targets, tw, q, T, Jt, J, e, errs)
+    while True:
+        E = _evaluate(ints, geo, starts, flags, targets, tw, q, S, C, J, e, errs)
         mu = 1.0
         attempt_best = E
         since_progress = 0
+        check_E = E
         it = 0
         while True:
             if E < best_E:
                 best_E = E
-                q_out[:] = q
-                errs_out[:, :] = errs
+                _keep(q, errs, q_out, errs_out)
             if _converged(errs, tol_p, tol_r):
-                q_out[:] = q
-                errs_out[:, :] = errs
+                _keep(q, errs, q_out, errs_out)
                 return CONVERGED, total
-            if total >= max_iter or it >= attempt_iter or since_progress >= 12:
+            if total >= max_iter:
+                return MAX_ITERATIONS, total
+            if timed and monotonic() >= deadline:
+                return TIME_BUDGET, total
+            if it >= attempt_iter or since_progress >= _STALL_N:
                 break
+            if it > 0 and it % _CHECK_EVERY == 0:
+                if E > _CHECK_FACTOR * check_E:
+                    break
+                check_E = E
             total += 1
             it += 1
-            # gradient direction for the active set: hold joints at a limit that the step pushes out
-            for i in range(n):
-                held[i] = 1.0 if s[i] == 0.0 else 0.0
             lam = mu * (E + w_bar)
-            _damped_step(J, e, s, held, lam, A, g, L, dz)
-            any_held = False
-            for i in range(n):
-                if (q[i] <= lower[i] and dz[i] < 0.0) or (q[i] >= upper[i] and dz[i] > 0.0):
-                    held[i] = 1.0
-                    any_held = True
-            if any_held:
-                _damped_step(J, e, s, held, lam, A, g, L, dz)
-            for i in range(n):
-                qn[i] = min(upper[i], max(lower[i], q[i] + dz[i]))
-            E2 = _evaluate(ints, geo, starts, targets, tw, qn, T, Jt, J2, e2, errs2)
-            if E2 < E:
-                q[:] = qn
-                J[:, :] = J2
-                e[:] = e2
-                errs[:, :] = errs2
-                E = E2
+            # the active set: hold the joints at a limit that the descent direction J^T e pushes outward,
+            # solve, then also hold those at a limit that the step itself pushes outward, and solve again
+            for c in range(nf):
+                j = int(free[c])
+                v = 0.0
+                for r in range(m):
+                    v += J[r, j] * e[r]
+                dq[j] = v
+            na = _hold(free, nf, q, dq, lower, upper, act)
+            _solve(J, e, s, act, na, lam, P, A, L, inv, b, x, dq)
+            na2 = _hold(act, na, q, dq, lower, upper, act)
+            if na2 < na:
+                _solve(J, e, s, act, na2, lam, P, A, L, inv, b, x, dq)
+            for j in range(n):
+                qn[j] = min(upper[j], max(lower[j], q[j] + dq[j]))
+            E2 = _evaluate(ints, geo, starts, flags, targets, tw, qn, S, C, J2, e2, errs2)
+            if E2 < E:  # accept (copies, not swapped names: a name bound to two arrays costs reference counts)
+                _copy(qn, q)
+                _copy(e2, e)
+                _copy(J2f, Jf)
+                _copy(errs2f, errsf)
                 mu = max(mu * 0.3, 1e-5)
+                E = E2
             else:
-                mu = mu * 5.0
+                mu *= 5.0
                 if mu > 1e10:
                     break
-            if E < attempt_best * (1.0 - 1e-3):
+            if E < attempt_best * (1.0 - _STALL_REL):
                 attempt_best = E
                 since_progress = 0
             else:
@@ -302,7 +436,6 @@ def solve_one(
                 q[i] = lower[i] + (upper[i] - lower[i]) * u
             else:
                 q[i] = q0[i]
-    return (MAX_ITERATIONS if total >= max_iter else STALLED), total
 
 
 @njit(cache=True, parallel=True)
@@ -321,33 +454,42 @@ def solve_batch(
     max_iter,
     attempt_iter,
     seeds,
+    timeout,
     Q_out,
     errs_out,
     status,
     iters,
 ):
-    """:func:`solve_one` over a batch: targets (B, k, 4, 4), Q0 (B, n), seeds (B,)."""
+    """:func:`solve_one` over a batch: targets (B, k, 4, 4), Q0 (B, n), seeds (B,).
+
+    Problems go by chunks of ``_CHUNK``, one scratch buffer per chunk. A problem's answer depends
+    only on its own inputs and seed, so it is the same in any chunk, on any thread.
+    """
+    B = targets.shape[0]
     size = work_size(Q0.shape[1], starts.shape[0] - 1)
-    for b in prange(targets.shape[0]):
+    chunks = (B + _CHUNK - 1) // _CHUNK
+    for c in prange(chunks):
         work = np.empty(size)
-        st, it = solve_one(
-            ints,
-            geo,
-            starts,
-            targets[b],
-            tw,
-            s,
-            lower,
-            upper,
-            Q0[b],
-            tol_p,
-            tol_r,
-            max_iter,
-            attempt_iter,
-            seeds[b],
-            Q_out[b],
-            errs_out[b],
-            work,
-        )
-        status[b] = st
-        iters[b] = it
+        for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+            st, it = solve_one(
+                ints,
+                geo,
+                starts,
+                targets[b],
+                tw,
+                s,
+                lower,
+                upper,
+                Q0[b],
+                tol_p,
+                tol_r,
+                max_iter,
+                attempt_iter,
+                seeds[b],
+                timeout,
+                Q_out[b],
+                errs_out[b],
+                work,
+            )
+            status[b] = st
+            iters[b] = it
