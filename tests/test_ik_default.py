@@ -165,3 +165,29 @@ def test_singular_start_stays_finite(robot):
     near = arm.fk(arm.q_from_dict({"r_elbow": np.deg2rad(6.0)}))
     sol = arm.ik(near, q0=q)
     assert sol.success and np.all(np.isfinite(sol.q))
+
+
+def test_batches_are_the_same_with_any_thread_count_and_chunking(robot):
+    """Each problem's answer depends on its own target and seed only: not on threads, chunks or neighbours."""
+    import numba
+
+    arm = robot.chain("r_hand")
+    targets = arm.fk(arm.sample_q(150, seed=8))  # several 32-problem chunks of the kernel, and a partial one
+    full = arm.ik(targets)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        serial = arm.ik(targets)
+    finally:
+        numba.set_num_threads(before)
+    np.testing.assert_array_equal(full.q, serial.q)
+    np.testing.assert_array_equal(full.iterations, serial.iterations)
+    # a problem that needs no restart never reads its seed: then its answer is the same alone, or at
+    # another index (another chunk of the kernel, whose scratch buffer the previous problems used)
+    shifted = arm.ik(targets[7:])
+    other_seed = arm.ik(targets, seed=1)
+    no_restart = np.all(other_seed.q == full.q, axis=-1)
+    assert no_restart.mean() > 0.8
+    np.testing.assert_array_equal(shifted.q[no_restart[7:]], full.q[7:][no_restart[7:]])
+    for b in np.flatnonzero(no_restart)[[0, 20, 40, -1]]:
+        np.testing.assert_array_equal(arm.ik(targets[b]).q, full.q[b])

@@ -30,6 +30,7 @@ _STATUS = {
     kernel.TIME_BUDGET: IKReason.TIME_BUDGET,
 }
 _SEED_MIX = np.uint64(0x100000001B3)
+_REASONS = np.array([_STATUS[k].value for k in range(len(_STATUS))], dtype=object)  # kernel status -> reason
 
 
 def _targets(targets: Sequence, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -192,13 +193,13 @@ def solve_default(
                 iters,
             )
     success = status == kernel.CONVERGED
-    reasons = np.array([_STATUS[int(v)] for v in status], dtype=object)
+    reasons = _REASONS[status]
     # An honest reason for a failure: a target farther than the tip can ever be (unless the time
     # budget stopped the solver: then that is why it stopped, and the reason says so)
     for t, tip in enumerate(tips if not success.all() else ()):
         origin, reach = model.reach_bound(tip)
         far = np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
-        reasons[far & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH
+        reasons[far & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH.value
     pos = errs[:, :, 0].max(axis=1) if k else np.zeros(B)
     rot = errs[:, :, 1].max(axis=1) if k else np.zeros(B)
     return IKResult.build(Q, success, pos, rot, iters, reasons, batch)

@@ -57,7 +57,7 @@ class IKResult:
             np.asarray(pos_error, float),
             np.asarray(rot_error, float),
             np.asarray(iterations, np.int64),
-            np.asarray([IKReason(r).value for r in np.asarray(reason, dtype=object).ravel()], object),
+            _reason_values(reason),
         ]
         fields = [f.reshape(batch) for f in fields]
         if batch == ():
@@ -73,6 +73,17 @@ class IKResult:
             )
         rate = float(np.mean(self.success)) if np.size(self.success) else float("nan")
         return f"IKResult(batch {np.shape(self.success)}, success rate {rate:.4f})"
+
+
+def _reason_values(reason) -> np.ndarray:
+    """The reasons as an object array of :class:`IKReason` value strings (each distinct one checked once)."""
+    flat = np.asarray(reason, dtype=object).ravel()
+    values = {r: IKReason(r).value for r in set(flat.tolist())}  # a batch has a handful of distinct reasons
+    if all(k is v for k, v in values.items()):
+        return flat
+    out = np.empty(flat.shape[0], dtype=object)
+    out[:] = [values[r] for r in flat.tolist()]
+    return out
 
 
 def pose_errors(T, target) -> tuple[np.ndarray, np.ndarray]:
