@@ -70,7 +70,11 @@ GOALS = {
     "success_single": "icubkin success >= 99.9% (one target per call)",
     "success_batch": "icubkin success >= 99.9% (batched)",
     "throughput": "batched throughput >= 5x rtb ik_LM one by one",
+    "solves_per_s": "batched throughput >= 100,000 solves/s on this machine (random reachable targets, all threads)",
+    "timeout_p99": "ik(T, timeout=1e-3) returns within 1.5 ms at p99 (hard and unreachable targets, one per call)",
 }
+TIMEOUT_S = 1e-3  # the time budget measured
+TIMEOUT_P99_S = 1.5e-3  # its goal
 
 
 # ============================================================================================
@@ -83,6 +87,10 @@ class Config:
     Attributes:
         mode: "full" or "quick".
         n_targets: targets per arm (one call each, per library).
+        n_throughput, throughput_repeats: the batch of random reachable targets timed for solves/s,
+            and how many times, alternating 1 thread and all of them.
+        n_timeout: hard targets solved one per call with ``timeout=1e-3`` (half beyond the reach
+            bound, half inside it but unreachable).
         n_ikpy: how many of them ikpy solves (the first ones; it is ~100x slower than the others).
         n_warmup: targets (not among the measured ones) each solver solves before timing.
         batch_repeats: repeats of icubkin's batched call (min and median are over these).
@@ -93,6 +101,9 @@ class Config:
 
     mode: str
     n_targets: int
+    n_throughput: int
+    throughput_repeats: int
+    n_timeout: int
     n_ikpy: int
     n_warmup: int
     batch_repeats: int
@@ -109,11 +120,11 @@ class Config:
 
     @classmethod
     def full(cls) -> Config:
-        return cls("full", 1000, 1000, 10, 7, True, 20)
+        return cls("full", 1000, 20000, 7, 300, 1000, 10, 7, True, 20)
 
     @classmethod
     def quick(cls) -> Config:
-        return cls("quick", 100, 100, 3, 3, False, 10)
+        return cls("quick", 100, 2000, 3, 50, 100, 3, 3, False, 10)
 
 
 # ============================================================================================
@@ -497,6 +508,111 @@ def run_batch(arm, targets: np.ndarray, repeats: int) -> tuple[list[dict], list[
 
 
 # ============================================================================================
+# throughput and time budget
+# ============================================================================================
+def run_throughput(arm, n: int, repeats: int, seed: int) -> dict:
+    """Solves/s of one batched ``arm.ik(targets)`` on ``n`` random reachable targets, with 1 thread and all.
+
+    The thread counts alternate (1, all, 1, all, ...) so that a burst of other work on the shared
+    machine hits both alike; medians over ``repeats`` calls each. Also the CPU time per solve
+    (``time.process_time``, all threads), which other processes' load disturbs less than wall time.
+    """
+    import numba
+
+    nt = numba.get_num_threads()
+    targets = arm.fk(arm.sample_q(n, seed))
+    arm.ik(targets[:64])  # warm
+    counts = [1, nt] if nt > 1 else [1]
+    wall: dict[int, list[float]] = {c: [] for c in counts}
+    cpu: dict[int, list[float]] = {c: [] for c in counts}
+    sols = {}
+    for _ in range(repeats):
+        for c in counts:
+            gc.collect()
+            gc.disable()
+            try:
+                w0, c0 = time.perf_counter(), time.process_time()
+                sols[c] = bk.with_threads(c, lambda: arm.ik(targets))()
+                wall[c].append(time.perf_counter() - w0)
+                cpu[c].append(time.process_time() - c0)
+            finally:
+                gc.enable()
+    sol = sols[counts[-1]]
+    ok = verify_batch(arm, sol.q, targets)["success"]
+    it = np.asarray(sol.iterations)
+    rows = {}
+    for c in counts:
+        med = statistics.median(wall[c])
+        rows[c] = {
+            "threads": c,
+            "all_s": wall[c],
+            "median_s": med,
+            "solves_per_s": n / med,
+            "cpu_us_per_solve": 1e6 * statistics.median(cpu[c]) / n,
+        }
+    return {
+        "targets": n,
+        "repeats": repeats,
+        "seed": seed,
+        "success": int(ok.sum()),
+        "success_rate": float(ok.mean()),
+        "claimed_but_failed_verification": int(np.sum(sol.success & ~ok)),
+        "iterations_mean": float(it.mean()),
+        "iterations_p99": float(np.percentile(it, 99)),
+        "same_q_any_threads": bool(all(np.array_equal(sols[c].q, sol.q) for c in counts)),
+        "by_threads": rows,
+        "scaling": rows[counts[-1]]["solves_per_s"] / rows[1]["solves_per_s"],
+    }
+
+
+def hard_targets(arm, n: int, seed: int) -> np.ndarray:
+    """n targets no solver meets: half 0.5 m beyond the reach bound, half inside it at 98% of the bound.
+
+    The bound (the sum of the links) is never reached: links are not collinear within the limits, so
+    in trials no target at 98% of it converged (none of 200 per arm, 5,000 iterations each); the
+    benchmark counts the claimed successes anyway.
+    """
+    origin, reach = arm.model.reach_bound(arm.tip_name)
+    T = arm.fk(arm.sample_q(n, seed))
+    d = T[:, :3, 3] - origin
+    u = d / np.linalg.norm(d, axis=1, keepdims=True)
+    far = n // 2
+    T[:far, :3, 3] = origin + u[:far] * (reach + 0.5)
+    T[far:, :3, 3] = origin + u[far:] * (0.98 * reach)
+    return T
+
+
+def run_timeout(arm, n: int, seed: int) -> dict:
+    """Wall time of ``arm.ik(T, timeout=1e-3)`` one call per hard target (``max_iter`` out of the way)."""
+    targets = hard_targets(arm, n, seed)
+    for T in targets[:5]:
+        arm.ik(T, timeout=TIMEOUT_S, max_iter=10**9)
+    times, reasons, success = [], {}, 0
+    gc.collect()
+    gc.disable()
+    try:
+        for T in targets:
+            t0 = time.perf_counter_ns()
+            sol = arm.ik(T, timeout=TIMEOUT_S, max_iter=10**9)
+            times.append((time.perf_counter_ns() - t0) * 1e-9)
+            reasons[sol.reason] = reasons.get(sol.reason, 0) + 1
+            success += bool(sol.success)
+    finally:
+        gc.enable()
+    t = np.array(times)
+    return {
+        "targets": n,
+        "timeout_s": TIMEOUT_S,
+        "p50_s": float(np.percentile(t, 50)),
+        "p99_s": float(np.percentile(t, 99)),
+        "max_s": float(t.max()),
+        "reasons": reasons,
+        "claimed_success": success,
+        "all_s": times,
+    }
+
+
+# ============================================================================================
 # goals
 # ============================================================================================
 def goals_of(arm_key: str, single: dict[str, dict], batch: list[dict]) -> list[dict]:
@@ -541,6 +657,79 @@ def goals_of(arm_key: str, single: dict[str, dict], batch: list[dict]) -> list[d
         )
     else:
         add("throughput", None, None, "rtb not available")
+    return out
+
+
+def scale_goals(arm_key: str, tp: dict, to: dict, rtb: dict | None) -> list[dict]:
+    """The issue-11 goals: solves/s with all threads, and the time budget's p99."""
+    best = max(tp["by_threads"].values(), key=lambda r: r["threads"])
+    rate = best["solves_per_s"]
+    rtb_note = f"; {rate / (rtb['targets'] / rtb['total_s']):.1f}x rtb ik_LM one by one" if rtb else ""
+    detail = (
+        f"{rate:,.0f}/s with {best['threads']} threads (median of {tp['repeats']}), "
+        f"{tp['by_threads'][1]['solves_per_s']:,.0f}/s with 1; scaling {tp['scaling']:.2f}x{rtb_note}"
+    )
+    p99 = to["p99_s"]
+    return [
+        {
+            "arm": arm_key,
+            "key": "solves_per_s",
+            "goal": GOALS["solves_per_s"],
+            "value": rate,
+            "met": rate >= 1e5,
+            "detail": detail,
+        },
+        {
+            "arm": arm_key,
+            "key": "timeout_p99",
+            "goal": GOALS["timeout_p99"],
+            "value": p99,
+            "met": p99 <= TIMEOUT_P99_S,
+            "detail": f"p50 {to['p50_s'] * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, max {to['max_s'] * 1e3:.3f} ms "
+            f"over {to['targets']} calls; reasons {to['reasons']}",
+        },
+    ]
+
+
+def scale_cells(arms: dict[str, dict]) -> list[list[str]]:
+    head = [
+        "arm",
+        "batch of random reachable targets",
+        "verified success",
+        "iterations mean / p99",
+        "solves/s (median)",
+        "CPU us/solve",
+        "same q",
+    ]
+    out = [head]
+    for a, res in arms.items():
+        tp = res.get("throughput")
+        if not tp:
+            continue
+        for c, r in sorted(tp["by_threads"].items()):
+            out.append(
+                [
+                    a,
+                    f"arm.ik(targets), {tp['targets']:,} targets, {c} thread{'s' if c > 1 else ''}",
+                    _pct(tp["success"], tp["targets"]),
+                    f"{tp['iterations_mean']:.2f} / {tp['iterations_p99']:.0f}",
+                    f"{r['solves_per_s']:,.0f}",
+                    f"{r['cpu_us_per_solve']:.2f}",
+                    "yes" if tp["same_q_any_threads"] else "NO",
+                ]
+            )
+        to = res["timeout"]
+        out.append(
+            [
+                a,
+                f"arm.ik(T, timeout=1 ms), {to['targets']} hard targets one per call: p50 / p99 / max ms",
+                f"{to['claimed_success']} claimed",
+                "",
+                f"{to['p50_s'] * 1e3:.3f} / {to['p99_s'] * 1e3:.3f} / {to['max_s'] * 1e3:.3f}",
+                "",
+                "",
+            ]
+        )
     return out
 
 
@@ -813,6 +1002,7 @@ def render_text(report: dict) -> str:
     elif cold:
         lines += [f"cold first calls: {cold}"]
     lines += ["", *_text_table(single_cells(report["arms"])), "", *_text_table(batch_cells(report["arms"]))]
+    lines += ["", *_text_table(scale_cells(report["arms"]))]
     lines += ["", "goals:"] + [f"  {_goal_line(g)}" for g in report["goals"]]
     lines += ["", "icubkin default-method failures (verified):"] + [f"  {x}" for x in _failure_lines(report)]
     lines += ["", "settings:"] + [f"  {k}: {v}" for k, v in report["settings"].items()]
@@ -832,6 +1022,7 @@ def render_markdown(report: dict) -> str:
         "",
     ]
     md += ["## Batched", "", *_md_table(batch_cells(report["arms"])), ""]
+    md += ["## Throughput and time budget", "", *_md_table(scale_cells(report["arms"])), ""]
     md += ["## Goals", ""] + [f"- {_goal_line(g)}" for g in report["goals"]]
     md += ["", "## icubkin default-method failures (verified)", ""] + [f"- {x}" for x in _failure_lines(report)]
     md += ["", "## Settings", ""] + [f"- {k}: {v}" for k, v in report["settings"].items()]
@@ -880,6 +1071,14 @@ NOTES = [
     "answers failed the check at 1e-5, none at 1e-6).",
     "The batched goal compares the median batched call with rtb ik_LM's targets per second one by one "
     "(its targets over the sum of its call times in the single pass).",
+    "Throughput: one arm.ik call on a batch of random reachable targets (FK of arm.sample_q), timed with 1 "
+    "thread and with all (numba.set_num_threads), alternating, medians; the 2 cores are shared with other "
+    "processes, so the 2-thread scaling reads whatever share of the second core was free (see the load averages "
+    "and the CPU time per solve, which load disturbs less).",
+    "Time budget: arm.ik(T, timeout=1e-3, max_iter=10**9) one call per target, wall time of the whole call; the "
+    "targets are half 0.5 m beyond the reach bound and half inside it at 98% of the bound (never reached: "
+    "the links are not collinear within the limits), so the budget is what stops the solver. The budget of one "
+    "target counts from the start of the call.",
 ]
 
 
@@ -956,6 +1155,12 @@ def main(argv=None) -> int:
             "icubkin_failures_batch": batch_fail,
         }
         goals += goals_of(ai, single, batch)
+        t0 = time.perf_counter()
+        throughput = run_throughput(arm, cfg.n_throughput, cfg.throughput_repeats, SEED + 10 * k + 2)
+        timeout = run_timeout(arm, cfg.n_timeout, SEED + 10 * k + 3)
+        print(f"{ai}: throughput and time budget in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
+        report_arms[ai].update(throughput=throughput, timeout=timeout)
+        goals += scale_goals(ai, throughput, timeout, single.get(BASELINE))
     report = {
         "environment": environment(),
         "config": asdict(cfg),

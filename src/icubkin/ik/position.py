@@ -8,6 +8,7 @@ Options arrive validated (:mod:`icubkin.ik.api`).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -113,11 +114,13 @@ def solve_default(
         tol_pos [m], tol_rot [rad]: success thresholds on each tip's weighted errors.
         max_iter: iterations over all restarts; each attempt has ``60 + 4 n_used`` before a restart.
         seed: seeds the restarts; problem b of a batch uses the stream ``(seed, b)``.
-        timeout: a wall-clock budget [s] per target (None: none), counted from the start of that
-            target's solve and checked once per iteration: when it runs out, the best q so far is
-            returned with reason ``"time budget"`` (success only if it meets the tolerances).
+        timeout: a wall-clock budget [s] per target (None: none), checked once per iteration and
+            counted from the start of this call for one target, from the start of its own solve for
+            each target of a batch: when it runs out, the best q so far is returned with reason
+            ``"time budget"`` (success only if it meets the tolerances).
         data: a :class:`~icubkin.kinematics.Data` whose buffers one target's solve reuses.
     """
+    t_entry = time.monotonic()  # the kernel's clock; one target's budget counts from here
     k = len(tips)
     n = model.nq
     T, batch = _targets(targets, k)
@@ -153,15 +156,17 @@ def solve_default(
             max_iter,
             attempt_iter,
             np.uint64(seed) * _SEED_MIX,
-            budget,
+            max(budget - (time.monotonic() - t_entry), 1e-9),
             Q[0],
             errs[0],
             work,
         )
-        if batch == () and st == kernel.CONVERGED:  # the common answer, built without the batch machinery
-            return IKResult(
-                Q[0], True, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it), IKReason.CONVERGED.value
-            )
+        if batch == ():  # one target: its answer built without the batch machinery
+            ok = st == kernel.CONVERGED
+            reason = _REASONS[st]
+            if not ok and st != kernel.TIME_BUDGET and _far(model, tips, T, tol_pos)[0]:
+                reason = IKReason.OUT_OF_REACH.value
+            return IKResult(Q[0], ok, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it), reason)
         status, iters = np.array([st], dtype=np.int64), np.array([it], dtype=np.int64)
     else:
         Q = np.empty((B, n))
@@ -196,13 +201,20 @@ def solve_default(
     reasons = _REASONS[status]
     # An honest reason for a failure: a target farther than the tip can ever be (unless the time
     # budget stopped the solver: then that is why it stopped, and the reason says so)
-    for t, tip in enumerate(tips if not success.all() else ()):
-        origin, reach = model.reach_bound(tip)
-        far = np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
-        reasons[far & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH.value
+    if not success.all():
+        reasons[_far(model, tips, T, tol_pos) & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH.value
     pos = errs[:, :, 0].max(axis=1) if k else np.zeros(B)
     rot = errs[:, :, 1].max(axis=1) if k else np.zeros(B)
     return IKResult.build(Q, success, pos, rot, iters, reasons, batch)
+
+
+def _far(model: Model, tips: tuple[str, ...], T: np.ndarray, tol_pos: float) -> np.ndarray:
+    """(B,) bool: some tip's target (T (B, k, 4, 4)) lies beyond that tip's reach bound."""
+    far = np.zeros(T.shape[0], dtype=bool)
+    for t, tip in enumerate(tips):
+        origin, reach = model.reach_bound(tip)
+        far |= np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
+    return far
 
 
 def _position_scales(model: Model, tips: tuple[str, ...]) -> np.ndarray:
