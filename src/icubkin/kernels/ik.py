@@ -153,7 +153,7 @@ def _tip(ints, geo, a, b, q, S, C, J, r, zero):
     return p00, p01, p02, p03, p10, p11, p12, p13, p20, p21, p22, p23
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _evaluate(ints, geo, starts, flags, targets, tw, q, S, C, J, e, errs):
     """Weighted residual ``e`` (6k,) and Jacobian ``J`` (6k, n) at q; per-tip errors into ``errs`` (k, 2).
 
@@ -249,7 +249,7 @@ def _hold(cols, nc, q, d, lower, upper, act):
     return na
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _solve(J, e, s, act, na, lam, P, A, L, inv, b, x, dq):
     """The damped step for the columns ``act[:na]``: in scalars for one tip, else by loops."""
     if J.shape[0] == 6:
