@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    .venv/bin/python bench/bench_ik.py            # full: 1,000 targets per arm, cold-compile timing (~1.5 min)
+    .venv/bin/python bench/bench_ik.py            # full: 1,000 targets per arm, cold-compile timing (~3 min)
     .venv/bin/python bench/bench_ik.py --quick    # smoke: 100 targets per arm (< ~30 s)
 
 Two chains of the iCub: ``arm10 = robot.chain("r_hand")`` (torso + right arm,
@@ -27,7 +27,9 @@ of its own calls; ikpy, ~100x slower, runs in a pass of its own afterwards.
 Per library: verified success rate, median, p95 and mean time per call.
 icubkin also solves all targets in one batched ``arm.ik(targets)`` call (numba,
 parallel), repeated; its throughput is compared with rtb's ``ik_LM`` one target
-per call. Results go to ``bench/results/ik-<date>[-quick].{json,md}``.
+per call. Then the issue-11 measurements: the batched throughput (solves/s) on 20,000 random
+reachable targets with 1 thread and with all, and the wall time of ``arm.ik(T, timeout=1e-3)`` on
+hard targets one per call (p50/p99). Results go to ``bench/results/ik-<date>[-quick].{json,md}``.
 """
 
 from __future__ import annotations
@@ -583,24 +585,33 @@ def hard_targets(arm, n: int, seed: int) -> np.ndarray:
 
 
 def run_timeout(arm, n: int, seed: int) -> dict:
-    """Wall time of ``arm.ik(T, timeout=1e-3)`` one call per hard target (``max_iter`` out of the way)."""
+    """Wall time of ``arm.ik(T, timeout=1e-3)`` one call per hard target (``max_iter`` out of the way).
+
+    Also the calling thread's CPU time per call: where the wall time exceeds it, the process was
+    descheduled (other processes on the shared machine), which no budget inside the call can prevent.
+    """
     targets = hard_targets(arm, n, seed)
     for T in targets[:5]:
         arm.ik(T, timeout=TIMEOUT_S, max_iter=10**9)
-    times, reasons, success = [], {}, 0
+    times, cpu, reasons, success = [], [], {}, 0
     gc.collect()
     gc.disable()
     try:
         for T in targets:
-            t0 = time.perf_counter_ns()
+            c0, t0 = time.thread_time_ns(), time.perf_counter_ns()
             sol = arm.ik(T, timeout=TIMEOUT_S, max_iter=10**9)
-            times.append((time.perf_counter_ns() - t0) * 1e-9)
+            t1, c1 = time.perf_counter_ns(), time.thread_time_ns()
+            times.append((t1 - t0) * 1e-9)
+            cpu.append((c1 - c0) * 1e-9)
             reasons[sol.reason] = reasons.get(sol.reason, 0) + 1
             success += bool(sol.success)
     finally:
         gc.enable()
-    t = np.array(times)
+    t, c = np.array(times), np.array(cpu)
     return {
+        "cpu_p50_s": float(np.percentile(c, 50)),
+        "cpu_p99_s": float(np.percentile(c, 99)),
+        "preempted_calls": int(np.sum(t - c > 2e-4)),
         "targets": n,
         "timeout_s": TIMEOUT_S,
         "p50_s": float(np.percentile(t, 50)),
@@ -660,6 +671,25 @@ def goals_of(arm_key: str, single: dict[str, dict], batch: list[dict]) -> list[d
     return out
 
 
+def scale_only(cfg: Config) -> int:
+    """``--scale-only``: the throughput and time-budget rows and goals of both arms, printed (nothing written)."""
+    import icubkin
+
+    robot = icubkin.icub()
+    print(f"load average at start {bk.load_average()}")
+    arms, goals = {}, []
+    for k, (ai, (tip, base)) in enumerate(ARMS.items()):
+        arm = robot.chain(tip) if base is None else robot.chain(tip, base=base)
+        tp = run_throughput(arm, cfg.n_throughput, cfg.throughput_repeats, SEED + 10 * k + 2)
+        to = run_timeout(arm, cfg.n_timeout, SEED + 10 * k + 3)
+        arms[ai] = {"throughput": tp, "timeout": to}
+        goals += scale_goals(ai, tp, to, None)
+    print("\n".join(_text_table(scale_cells(arms))))
+    print("\n".join(_goal_line(g) for g in goals))
+    print(f"load average at end {bk.load_average()}")
+    return 0
+
+
 def scale_goals(arm_key: str, tp: dict, to: dict, rtb: dict | None) -> list[dict]:
     """The issue-11 goals: solves/s with all threads, and the time budget's p99."""
     best = max(tp["by_threads"].values(), key=lambda r: r["threads"])
@@ -686,7 +716,9 @@ def scale_goals(arm_key: str, tp: dict, to: dict, rtb: dict | None) -> list[dict
             "value": p99,
             "met": p99 <= TIMEOUT_P99_S,
             "detail": f"p50 {to['p50_s'] * 1e3:.3f} ms, p99 {p99 * 1e3:.3f} ms, max {to['max_s'] * 1e3:.3f} ms "
-            f"over {to['targets']} calls; reasons {to['reasons']}",
+            f"over {to['targets']} calls (CPU time of the calling thread: p50 {to['cpu_p50_s'] * 1e3:.3f} ms, p99 "
+            f"{to['cpu_p99_s'] * 1e3:.3f} ms; {to['preempted_calls']} calls lost > 0.2 ms to other processes); "
+            f"reasons {to['reasons']}",
         },
     ]
 
@@ -1103,6 +1135,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     )
     p.add_argument("--results-dir", type=Path, default=HERE / "results")
     p.add_argument("--first-calls-only", action="store_true", help=argparse.SUPPRESS)
+    p.add_argument(
+        "--scale-only", action="store_true", help="only the throughput and time-budget measurements, printed"
+    )
     return p.parse_args(argv)
 
 
@@ -1111,6 +1146,8 @@ def main(argv=None) -> int:
     if args.first_calls_only:
         print(json.dumps(ik_first_calls()[0]))
         return 0
+    if args.scale_only:
+        return scale_only(Config.quick() if args.quick else Config.full())
     cfg = Config.quick() if args.quick else Config.full()
     if args.no_cold:
         cfg = Config(**{**asdict(cfg), "cold": False})
