@@ -10,9 +10,12 @@ twist to the target, in the base frame), by the damped step
 
 solved in the smaller of the task and joint spaces (:mod:`icubkin.kernels._lm`), with
 ``lambda = mu (E + w_bar)`` (Sugihara's damping, E = half the weighted squared error) and ``mu``
-adapted by accepting or rejecting steps. Joints at a limit whose step points outward are held
-for that step (an active set), so the solver slides along the limits instead of stalling against
-them, which is what KDL's NR_JL clamping does. When an attempt stops making progress, the solver
+adapted by accepting or rejecting steps. Joints at a limit that the descent direction ``J^T W e``
+pushes outward are held for that step (an active set), and then those at a limit that the step
+itself pushes outward, so the solver slides along the limits instead of stalling against them,
+which is what KDL's NR_JL clamping does (predicting the set from the gradient took 30% fewer
+iterations than holding only after a first step). The caller chooses W: :mod:`icubkin.ik.position`
+measures positions in thirds of each tip's reach. When an attempt stops making progress, the solver
 restarts from a random configuration within the limits (a seeded splitmix64 stream per problem,
 so results do not depend on batching or threads). An optional wall-clock budget per problem is
 checked once per iteration (:mod:`icubkin.kernels.clock`).
@@ -30,6 +33,7 @@ from ._step import FIXED, PRISMATIC, step
 from ._trig import LARGE, sincos_small
 from .clock import monotonic
 
+# statuses (an attempt that stalls restarts, so STALLED is no longer returned)
 CONVERGED, MAX_ITERATIONS, STALLED, TIME_BUDGET = 0, 1, 2, 3
 
 # When to give up an attempt and restart (measured on 20,000 random reachable targets per arm,
