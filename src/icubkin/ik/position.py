@@ -224,7 +224,7 @@ def _position_scales(model: Model, tips: tuple[str, ...]) -> np.ndarray:
     are then small next to its rotation errors, and the solver turns the hand first and drags the
     arm into its limits. Measuring positions in thirds of the reach (a rotation of 1 rad moves a
     point at that distance by as much) took the 10-joint arm from 11.9 to 9.5 iterations per random
-    target and the 7-joint one from 18.7 to 14.1 (bench/README.md). A reachable target's solutions
+    target and the 7-joint one from 18.7 to 14.1, other settings equal (bench/README.md). A reachable target's solutions
     are the same; for an unreachable one, it is the compromise that these units make best.
     """
     cache = model.cache.setdefault("ik_position_scales", {})

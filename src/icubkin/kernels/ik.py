@@ -38,12 +38,14 @@ CONVERGED, MAX_ITERATIONS, STALLED, TIME_BUDGET = 0, 1, 2, 3
 
 # When to give up an attempt and restart (measured on 20,000 random reachable targets per arm,
 # bench/README.md): after _STALL_N iterations without a relative improvement of _STALL_REL, or when
-# E did not halve (_CHECK_FACTOR) over the last _CHECK_EVERY iterations. A converging attempt
+# E did not halve (_CHECK_FACTOR) over the last _CHECK_EVERY iterations (checking every 5, 3, 2
+# iterations took the 10-joint arm from 9.5 to 8.5 to 8.1 iterations per solve, at the same success
+# on random targets, on solutions at the limits and on trees; 3 keeps a margin). A converging attempt
 # gains orders of magnitude per few iterations; a failing one (a local minimum against the limits)
 # crawls, and its iterations are better spent on a fresh start.
 _STALL_N = 6
 _STALL_REL = 1e-3
-_CHECK_EVERY = 5
+_CHECK_EVERY = 3
 _CHECK_FACTOR = 0.5
 _CHUNK = 32  # problems per scratch buffer in a batch
 
