@@ -8,6 +8,7 @@ Options arrive validated (:mod:`icubkin.ik.api`).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -27,8 +28,10 @@ _STATUS = {
     kernel.CONVERGED: IKReason.CONVERGED,
     kernel.MAX_ITERATIONS: IKReason.MAX_ITERATIONS,
     kernel.STALLED: IKReason.STALLED,
+    kernel.TIME_BUDGET: IKReason.TIME_BUDGET,
 }
 _SEED_MIX = np.uint64(0x100000001B3)
+_REASONS = np.array([_STATUS[k].value for k in range(len(_STATUS))], dtype=object)  # kernel status -> reason
 
 
 def _targets(targets: Sequence, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -98,6 +101,7 @@ def solve_default(
     tol_rot: float,
     max_iter: int,
     seed: int,
+    timeout: float | None = None,
     data: Data | None = None,
 ) -> IKResult:
     """Solve for several tips of one model at once.
@@ -110,8 +114,13 @@ def solve_default(
         tol_pos [m], tol_rot [rad]: success thresholds on each tip's weighted errors.
         max_iter: iterations over all restarts; each attempt has ``60 + 4 n_used`` before a restart.
         seed: seeds the restarts; problem b of a batch uses the stream ``(seed, b)``.
+        timeout: a wall-clock budget [s] per target (None: none), checked once per iteration and
+            counted from the start of this call for one target, from the start of its own solve for
+            each target of a batch: when it runs out, the best q so far is returned with reason
+            ``"time budget"`` (success only if it meets the tolerances).
         data: a :class:`~icubkin.kinematics.Data` whose buffers one target's solve reuses.
     """
+    t_entry = time.monotonic()  # the kernel's clock; one target's budget counts from here
     k = len(tips)
     n = model.nq
     T, batch = _targets(targets, k)
@@ -125,6 +134,8 @@ def solve_default(
     attempt_iter = 60 + 4 * int(np.count_nonzero(s))
     ints, geo, starts = _stacked(model, tips)
     tw = np.ascontiguousarray(task_weights[0][None] if k == 1 else np.stack(task_weights), dtype=np.float64)
+    tw = tw * _position_scales(model, tips)
+    budget = np.inf if timeout is None else float(timeout)
     lo, up = model.lower, model.upper
     if B == 1:
         Q = np.empty((1, n)) if data is None else data.for_model(model).q[None]
@@ -146,14 +157,17 @@ def solve_default(
             max_iter,
             attempt_iter,
             np.uint64(seed) * _SEED_MIX,
+            max(budget - (time.monotonic() - t_entry), 1e-9),
             Q[0],
             errs[0],
             work,
         )
-        if batch == () and st == kernel.CONVERGED:  # the common answer, built without the batch machinery
-            return IKResult(
-                Q[0], True, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it), IKReason.CONVERGED.value
-            )
+        if batch == ():  # one target: its answer built without the batch machinery
+            ok = st == kernel.CONVERGED
+            reason = _REASONS[st]
+            if not ok and st != kernel.TIME_BUDGET and _far(model, tips, T, tol_pos)[0]:
+                reason = IKReason.OUT_OF_REACH.value
+            return IKResult(Q[0], ok, float(errs[0, :, 0].max()), float(errs[0, :, 1].max()), int(it), reason)
         status, iters = np.array([st], dtype=np.int64), np.array([it], dtype=np.int64)
     else:
         Q = Q0.copy()  # as above: rows the kernel does not write keep their start
@@ -178,6 +192,7 @@ def solve_default(
                 max_iter,
                 attempt_iter,
                 seeds,
+                budget,
                 Q,
                 errs,
                 status,
@@ -190,15 +205,45 @@ def solve_default(
             errs[unset, t, 0], errs[unset, t, 1] = p, r
         status[unset & (status == kernel.CONVERGED)] = kernel.STALLED
     success = status == kernel.CONVERGED
-    reasons = np.array([_STATUS[int(v)] for v in status], dtype=object)
-    # An honest reason for a failure: a target farther than the tip can ever be.
-    for t, tip in enumerate(tips if not success.all() else ()):
-        origin, reach = model.reach_bound(tip)
-        far = np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
-        reasons[far & ~success] = IKReason.OUT_OF_REACH
+    reasons = _REASONS[status]
+    # An honest reason for a failure: a target farther than the tip can ever be (unless the time
+    # budget stopped the solver: then that is why it stopped, and the reason says so)
+    if not success.all():
+        reasons[_far(model, tips, T, tol_pos) & ~success & (status != kernel.TIME_BUDGET)] = IKReason.OUT_OF_REACH.value
     pos = errs[:, :, 0].max(axis=1) if k else np.zeros(B)
     rot = errs[:, :, 1].max(axis=1) if k else np.zeros(B)
     return IKResult.build(Q, success, pos, rot, iters, reasons, batch)
+
+
+def _far(model: Model, tips: tuple[str, ...], T: np.ndarray, tol_pos: float) -> np.ndarray:
+    """(B,) bool: some tip's target (T (B, k, 4, 4)) lies beyond that tip's reach bound."""
+    far = np.zeros(T.shape[0], dtype=bool)
+    for t, tip in enumerate(tips):
+        origin, reach = model.reach_bound(tip)
+        far |= np.linalg.norm(T[:, t, :3, 3] - origin, axis=-1) > reach + tol_pos
+    return far
+
+
+def _position_scales(model: Model, tips: tuple[str, ...]) -> np.ndarray:
+    """(k, 6) factors on the task weights: position rows per ``reach / 3`` of the tip's path, rotation rows 1.
+
+    The kernel minimises ``|W e|^2`` with e in metres and radians; a 0.5 m arm's position errors
+    are then small next to its rotation errors, and the solver turns the hand first and drags the
+    arm into its limits. Measuring positions in thirds of the reach (a rotation of 1 rad moves a
+    point at that distance by as much) took the 10-joint arm from 11.9 to 9.5 iterations per random
+    target and the 7-joint one from 18.7 to 14.1, other settings equal (bench/README.md). A reachable target's solutions
+    are the same; for an unreachable one, it is the compromise that these units make best.
+    """
+    cache = model.cache.setdefault("ik_position_scales", {})
+    hit = cache.get(tips)
+    if hit is None:
+        hit = np.ones((len(tips), 6))
+        for t, tip in enumerate(tips):
+            reach = model.reach_bound(tip)[1]
+            if np.isfinite(reach) and reach > 0.0:
+                hit[t, :3] = 3.0 / reach
+        cache[tips] = hit
+    return hit
 
 
 def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch) -> IKResult:
