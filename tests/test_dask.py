@@ -13,10 +13,6 @@ import icubkin  # noqa: E402
 import icubkin.dask as ikd  # noqa: E402
 from icubkin.errors import ModelError, ShapeError  # noqa: E402
 
-# icubkin.ik's seed mixing (ik/position.py) wraps around 2**64 by design; numpy warns about it for
-# large seeds such as block_seed's (the wrappers silence it; the direct calls here do not)
-pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered in scalar multiply:RuntimeWarning")
-
 
 @pytest.fixture(scope="module")
 def model():

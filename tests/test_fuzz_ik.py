@@ -115,8 +115,9 @@ def honest_ik(res, model, tips, targets, tw, tol_pos, tol_rot, default: bool, ba
     max_iter=st.one_of(st.integers(0, 200), st.integers(-2, 200), st.sampled_from([2.5, True, "10", 2**70, None])),
     tree=st.booleans(),
     free=st.booleans(),
+    timeout=st.one_of(st.none(), st.none(), st.sampled_from([1e-5, 1e-3, 1e300, 0.0, -1e-3, nan, inf, "1", True])),
 )
-def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter, tree, free):
+def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter, tree, free, timeout):
     rng = np.random.default_rng(seed)
     robot, model = (ROBOT, TREE) if tree else (CHAIN, CHAIN_MODEL)
     tips = TIPS[: len(faults)] if tree else ("r_hand",)
@@ -125,7 +126,7 @@ def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter,
     targets = dict(zip(tips, poses)) if tree else poses[0]
     opts = {"task_weights": weights_for(tw, robot.joint_names, rng, True) if tw != "dict" else {tips[0]: "position"}}
     opts["joint_weights"] = weights_for(jw, robot.joint_names, rng, False)
-    for name, v in (("tol_pos", tol_pos), ("tol_rot", tol_rot), ("max_iter", max_iter)):
+    for name, v in (("tol_pos", tol_pos), ("tol_rot", tol_rot), ("max_iter", max_iter), ("timeout", timeout)):
         if v is not None:
             opts[name] = v
     if isinstance(max_iter, int) and max_iter > 200:  # a huge budget must be refused, not run
@@ -154,19 +155,23 @@ def test_ik_default(seed, faults, batch, q0, tw, jw, tol_pos, tol_rot, max_iter,
     velocity=st.sampled_from(
         [None] * 6 + [{}, {"lam": 0.1}, {"lam": nan}, {"lam": "x"}, {"bogus": 1}, 3, {"method": "x"}]
     ),
+    timeout=st.sampled_from([None] * 8 + [1e-3, nan]),  # the KDL methods take no time budget: refused
 )
-def test_ik_kdl_methods(seed, fault, method, q0, jw, tol, max_iter, velocity):
+def test_ik_kdl_methods(seed, fault, method, q0, jw, tol, max_iter, velocity, timeout):
     rng = np.random.default_rng(seed)
     tree = method == "tree-nr_jl"
     robot, model = (ROBOT, TREE) if tree else (CHAIN, CHAIN_MODEL)
     pose = target(seed, fault, robot, "r_hand")
     opts = {"method": "nr_jl" if tree else method, "max_iter": max_iter, "tol_pos": tol}
+    if timeout is not None:
+        opts["timeout"] = timeout
     if method != "lma":
         opts["joint_weights"] = weights_for(jw, robot.joint_names, rng, False)
         if velocity is not None:
             opts["velocity"] = velocity
     start = None if q0 is None else build(q0, robot.nq)
     res = attempt(robot.ik, {"r_hand": pose} if tree else pose, start, **opts)
+    assert timeout is None or res is None, "a KDL method took a time budget it cannot honour"
     if res is None:
         return
     check_finite(res.q, np.shape(res.success) + (robot.nq,))

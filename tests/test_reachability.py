@@ -35,8 +35,6 @@ from icubkin.maps import (  # noqa: E402
 )
 from icubkin.robots.icub.poses import TORSO_JOINTS  # noqa: E402
 
-pytestmark = pytest.mark.filterwarnings("ignore:overflow encountered in scalar multiply:RuntimeWarning")
-
 SRC = Path(__file__).resolve().parents[1] / "src"
 ARGS = ["--tip", "r_hand", "--resolution", "0.1", "--orientations", "8", "--block", "4"]
 SPEC = MapSpec("r_hand", 0.1, 8, TORSO_JOINTS, block=4)

@@ -132,9 +132,8 @@ def _ik_block(packed: np.ndarray, model: Model, kwargs: dict, seed: int | None, 
     batch = packed.shape[:-1]
     T = packed[..., :16].reshape(batch + (4, 4))
     q0 = packed[..., 16:]
-    with np.errstate(over="ignore"):  # the kernel's seed mixing wraps around 2**64 by design
-        seeded: dict[str, Any] = {} if seed is None else {"seed": block_seed(seed, k)}  # KDL's methods: no seed
-        res = solve_ik(model, T, q0, **seeded, **kwargs)
+    seeded: dict[str, Any] = {} if seed is None else {"seed": block_seed(seed, k)}  # KDL's methods: no seed
+    res = solve_ik(model, T, q0, **seeded, **kwargs)
     out = np.empty(batch + (n + 5,))
     out[..., :n] = res.q
     out[..., n] = res.success

@@ -30,7 +30,18 @@ _STATUS = {
     kernel.STALLED: IKReason.STALLED,
     kernel.TIME_BUDGET: IKReason.TIME_BUDGET,
 }
-_SEED_MIX = np.uint64(0x100000001B3)
+_SEED_MIX = 0x100000001B3
+_U64 = (1 << 64) - 1
+
+
+def _stream(seed: int) -> np.uint64:
+    """The restart stream's start for ``seed``: seed * FNV prime, wrapped to 64 bits on purpose.
+
+    Computed on Python ints: numpy's uint64 product warns of an overflow that is the point here.
+    """
+    return np.uint64((int(seed) * _SEED_MIX) & _U64)
+
+
 _REASONS = np.array([_STATUS[k].value for k in range(len(_STATUS))], dtype=object)  # kernel status -> reason
 
 
@@ -156,7 +167,7 @@ def solve_default(
             tol_rot,
             max_iter,
             attempt_iter,
-            np.uint64(seed) * _SEED_MIX,
+            _stream(seed),
             max(budget - (time.monotonic() - t_entry), 1e-9),
             Q[0],
             errs[0],
@@ -175,7 +186,7 @@ def solve_default(
         status = np.empty(B, dtype=np.int64)
         iters = np.empty(B, dtype=np.int64)
         if B:
-            seeds = np.uint64(seed) * _SEED_MIX + np.arange(B, dtype=np.uint64)
+            seeds = _stream(seed) + np.arange(B, dtype=np.uint64)  # wraps modulo 2**64, as intended
             launch(
                 kernel.solve_batch,
                 ints,

@@ -118,35 +118,32 @@ def solve_block(model: Model, spec: MapSpec, grid: Grid, b: int, threads: dict[s
         seed = voxel_seed(spec.seed, L[v])
         T = np.eye(4)
         T[:3, 3] = P[v]
-        # the kernel's seed mixing wraps around 2**64 by design: numpy's overflow warning is noise
-        with np.errstate(over="ignore"):
-            pos = ik(
-                model,
-                T,
-                q0,
-                task_weights="position",
-                frozen=spec.frozen,
-                tol_pos=spec.tol_pos,
-                max_iter=spec.max_iter_position,
-                seed=seed,
-            )
+        pos = ik(
+            model,
+            T,
+            q0,
+            task_weights="position",
+            frozen=spec.frozen,
+            tol_pos=spec.tol_pos,
+            max_iter=spec.max_iter_position,
+            seed=seed,
+        )
         solves += 1
         if not pos.success:
             continue
         reachable[v] = True
         targets = np.broadcast_to(T, (N, 4, 4)).copy()
         targets[:, :3, :3] = R
-        with np.errstate(over="ignore"):
-            full = ik(
-                model,
-                targets,
-                pos.q,
-                frozen=spec.frozen,
-                tol_pos=spec.tol_pos,
-                tol_rot=spec.tol_rot,
-                max_iter=spec.max_iter_pose,
-                seed=seed,
-            )
+        full = ik(
+            model,
+            targets,
+            pos.q,
+            frozen=spec.frozen,
+            tol_pos=spec.tol_pos,
+            tol_rot=spec.tol_rot,
+            max_iter=spec.max_iter_pose,
+            seed=seed,
+        )
         solves += N
         ok = np.asarray(full.success)
         index[v] = 100.0 * np.count_nonzero(ok) / N
