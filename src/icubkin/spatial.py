@@ -310,7 +310,9 @@ def check_frame(T, name: str = "frame", tol: float = 1e-9) -> np.ndarray:
     T = real_array(T, name)
     _trailing(T, (4, 4), name)
     tol = non_negative(tol, "tol")
-    finite, orth, det_min, row, far = frame_defects(np.ascontiguousarray(T.reshape(-1, 4, 4)))
+    flat = np.ascontiguousarray(T.reshape(-1, 4, 4)).view()
+    flat.setflags(write=False)  # one layout for the kernel (read-only), not one compiled specialisation per flag
+    finite, orth, det_min, row, far = frame_defects(flat)
     if not finite:
         raise NonFiniteError(f"{name} holds NaN or infinity")
     if far > MAX_TRANSLATION:

@@ -139,6 +139,9 @@ def solve_default(
     used = used_joints(model, tips)
     # joints that no tip depends on never move: freezing them keeps the problem small and q0 intact
     s = np.ascontiguousarray(joint_weights if used.all() else np.where(used, joint_weights, 0.0))
+    if s.flags.writeable:  # one read-only layout for the kernels: each layout is another compiled specialisation
+        s = s.copy() if s is joint_weights else s
+        s.setflags(write=False)
     Q0 = _start(model, q0, batch, B, s)
     if not s.any():
         return _nothing_moves(model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch)
