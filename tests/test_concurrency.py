@@ -36,13 +36,17 @@ assert all(np.array_equal(r, serial) for rs in out.values() for r in rs)
 print("ok", len(out))
 """
 
-# eight threads mixing batched FK, batched Jacobians, batched IK and one-configuration calls
+# ten threads mixing batched FK, Jacobians, IK, CoM and one-configuration calls
 _EIGHT_MIXED = """
+from icubkin.robots.icub.masses import with_official_masses
+heavy = icubkin.compile(with_official_masses(robot, "seed"))  # the CoM needs masses
+Qt = robot.sample_q(5000, seed=1)
 jobs = {
     "fk": lambda: icubkin.fk(model, Q),
     "jac": lambda: icubkin.jacobian(model, Q[:5000]),
     "ik": lambda: ik(model, T, q0).q,
     "one": lambda: np.stack([arm.fk(q) for q in Q[:2000]]),
+    "com": lambda: icubkin.com_jacobian(heavy, Qt, with_com=True),
 }
 serial = {k: f() for k, f in jobs.items()}
 names = list(jobs) * 2
@@ -56,8 +60,10 @@ def work(i):
 ts = [threading.Thread(target=work, args=(i,)) for i in range(len(names))]
 [t.start() for t in ts]; [t.join() for t in ts]
 assert not errors, errors
+def same(a, b):
+    return all(np.array_equal(x, y) for x, y in zip(a, b)) if isinstance(a, tuple) else np.array_equal(a, b)
 for name, rs in zip(names, out):
-    assert all(np.array_equal(r, serial[name]) for r in rs), name
+    assert all(same(r, serial[name]) for r in rs), name
 print("ok", len(names))
 """
 
@@ -115,7 +121,7 @@ def test_the_issues_four_thread_script_completes_with_serial_results(layer):
 
 
 @pytest.mark.parametrize("layer", [None, "workqueue"])
-def test_eight_threads_mixing_fk_jacobian_and_ik_equal_serial(layer):
+def test_ten_threads_mixing_fk_jacobian_ik_and_com_equal_serial(layer):
     _assert_ok(_run(_COMMON + _EIGHT_MIXED, layer))
 
 
