@@ -218,3 +218,21 @@ def test_filling_out_keeps_private_memory_bounded(tmp_path):
         f"resident peak growth {(got['hwm1'] - got['hwm0']) / 2**20:.0f} MiB "
         f"for a {got['out_bytes'] / 2**20:.0f} MiB out"
     )
+
+
+def test_a_batched_ik_too_large_for_the_memory_is_refused_before_copying(monkeypatch):
+    import tracemalloc
+
+    monkeypatch.setattr(options, "available_memory", lambda: 2 * 10**9)
+    goal = CHAIN.fk(CHAIN.clip(CHAIN.neutral()))
+    targets = np.broadcast_to(goal, (BIG, 4, 4))  # a view: 10^7 targets, 1.3 GB once stacked
+    tracemalloc.start()
+    try:
+        with pytest.raises(MemoryLimitError, match=r"ik over 10,000,000 targets needs .* GB.*in chunks"):
+            icubkin.ik.ik(MODEL, targets)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 10 << 20, f"{peak / 2**20:.0f} MiB allocated before refusing"
+    res = icubkin.ik.ik(MODEL, targets[:1000])  # a batch that fits runs
+    assert res.success.shape == (1000,) and res.success.all()

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .. import spatial
+from .. import options, spatial
 from ..errors import ModelError, ShapeError
 from ..kernels import ik as kernel
 from ..kernels.threads import launch
@@ -43,6 +43,24 @@ def _stream(seed: int) -> np.uint64:
 
 
 _REASONS = np.array([_STATUS[k].value for k in range(len(_STATUS))], dtype=object)  # kernel status -> reason
+
+
+def _check_memory(targets: Sequence, k: int, n: int) -> None:
+    """Refuse a batch whose stacked targets, starts, answers and errors would not fit in memory.
+
+    Done before anything is copied (a broadcast target batch is a view until it is stacked). Per
+    target: the stacked targets and their validated copy (2 x 16k floats), q0, q and the best q
+    (3n), the errors (2k) and the status, iterations, seed, reason and error fields (8).
+    """
+    try:
+        rows = int(np.prod(np.broadcast_shapes(*(np.shape(t)[:-2] for t in targets))))
+    except ValueError:  # shapes that do not broadcast: _targets says so
+        return
+    options.check_allocation(
+        rows * 8 * (32 * k + 3 * n + 2 * k + 8),
+        f"ik over {rows:,} targets",
+        "; solve the batch in chunks (icubkin.dask.ik does that by blocks)",
+    )
 
 
 def _targets(targets: Sequence, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -134,6 +152,7 @@ def solve_default(
     t_entry = time.monotonic()  # the kernel's clock; one target's budget counts from here
     k = len(tips)
     n = model.nq
+    _check_memory(targets, k, n)
     T, batch = _targets(targets, k)
     B = T.shape[0]
     used = used_joints(model, tips)
