@@ -23,6 +23,8 @@ def _view(args) -> int:
             "can see and move the viewer (no authentication)",
             file=sys.stderr,
         )
+    if args.model is not None:
+        return _view_official(args, loopback)
     from ..viz.viewer import Viewer
 
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
@@ -35,6 +37,36 @@ def _view(args) -> int:
         print(f"icubkin viewer: map {args.map}: {len(points)} position-reachable voxels, coloured by index", flush=True)
     url = viewer.url if loopback or args.host not in ("0.0.0.0", "::") else f"http://<this machine>:{viewer.port}"
     print(f"icubkin viewer: {url} (Ctrl+C to stop)", flush=True)
+    viewer.serve_forever()
+    return 0
+
+
+def _check_model(name: str) -> str:
+    """``name`` if ``icub-models`` ships it; else an :class:`IcubkinError` naming every valid name (exit 2)."""
+    from ..errors import IcubkinError
+    from ..robots.icub.official import official_names
+
+    names = official_names()  # IcubkinError with the pip hint when icub-models is missing
+    if name not in names:
+        raise IcubkinError(f"unknown icub-models robot {name!r}; the models are: {', '.join(names)}")
+    return name
+
+
+def _view_official(args, loopback: bool) -> int:
+    """``view --model NAME``: the official model's meshes, CoM, its ground projection and the support polygon."""
+    name = _check_model(args.model)
+    if args.map is not None:
+        from ..errors import IcubkinError
+
+        raise IcubkinError("--map draws on the DH model's frame; it cannot be combined with --model")
+    from ..viz.official_scene import OfficialViewer
+
+    viewer = OfficialViewer(name, host=args.host, port=args.port)
+    missing = len(viewer.scene.missing)
+    if missing:
+        print(f"icubkin: warning: {missing} meshes could not be read; those links are drawn as frames", file=sys.stderr)
+    url = viewer.url if loopback or args.host not in ("0.0.0.0", "::") else f"http://<this machine>:{viewer.port}"
+    print(f"icubkin viewer: {name}, {len(viewer.scene.meshes)} meshes: {url} (Ctrl+C to stop)", flush=True)
     viewer.serve_forever()
     return 0
 
@@ -71,7 +103,7 @@ def register(subparsers) -> None:
         subparsers,
         "view",
         "a local web viewer: sliders, draggable IK targets (pip install icubkin[viewer])",
-        ["view", "view --version v2.5 --port 8081", "view --map rmap"],
+        ["view", "view --version v2.5 --port 8081", "view --map rmap", "view --model iCubGazeboV2_5"],
     )
     v.add_argument("--version", default="2008", choices=VERSIONS, help="model (default 2008)")
     v.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
@@ -79,6 +111,12 @@ def register(subparsers) -> None:
         "--host",
         default="127.0.0.1",
         help="address to bind (default 127.0.0.1, this machine only; others print a warning)",
+    )
+    v.add_argument(
+        "--model",
+        default=None,
+        metavar="NAME",
+        help="show an official icub-models robot (e.g. iCubGazeboV2_5) with its meshes, CoM and support polygon",
     )
     v.add_argument("--map", default=None, metavar="DIR", help="overlay a map (icubkin reachability --out DIR)")
     v.set_defaults(func=_view)
