@@ -147,3 +147,13 @@ def test_view_with_a_bogus_model_exits_2_naming_the_models():
     assert r.returncode == 2
     assert "BOGUS" in r.stderr and all(n in r.stderr for n in official_names())
     assert "Traceback" not in r.stderr
+
+
+def test_view_model_refuses_a_map():
+    r = subprocess.run(
+        [sys.executable, "-m", "icubkin.cli", "view", "--model", NAME, "--map", "somewhere"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 2 and "--map" in r.stderr and "Traceback" not in r.stderr
