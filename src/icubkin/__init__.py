@@ -34,9 +34,11 @@ from .model import Chain, DHConvention, DHRow, Inertia, Joint, JointType, Model,
 from .model.coupling import CoupledTree, Coupling
 from .model.view import Evaluation as _Evaluation
 from .model.view import register as _register
+from .model.view import register_constraint_set as _register_constraint_set
 from .robots.icub import icub
 from .robots.icub.official import icub_urdf
 from .wholebody.base import integrate as _wholebody_integrate
+from .wholebody.ikin import ikin_rows as _ikin_rows
 
 # the free functions behind the friendly views (model/view.py says why they are wired here)
 _register(
@@ -53,6 +55,7 @@ _register(
         integrate=_wholebody_integrate,
     )
 )
+_register_constraint_set("ikin", _ikin_rows)  # the default IK's constraints="ikin" (icubkin.ik.constraints)
 
 __version__ = "0.1.0"
 

@@ -20,6 +20,9 @@ option           default method                              KDL's methods (``nr
                                                              options (``method``, ``lam``, ``eps``)
 ``timeout``      None: a wall-clock budget [s] per target,   refused (KDL's solvers count iterations)
                  checked once per iteration
+``constraints``  None: hard rows ``lower <= A q <= upper``    refused
+                 on top of the limits (``"ikin"``: iKin's
+                 arm constraints; or LinearConstraints)
 ===============  ==========================================  ========================================
 
 ``task_weights`` and ``joint_weights`` mean the same on every path (:mod:`icubkin.ik.weights`);
@@ -92,6 +95,7 @@ def ik(
     seed=_UNSET,
     velocity=_UNSET,
     timeout=_UNSET,
+    constraints=_UNSET,
     data: Data | None = None,
 ) -> IKResult:
     """Joint values that put one tip (a chain) or several tips (a tree) on their targets.
@@ -109,6 +113,13 @@ def ik(
         timeout: the default method's wall-clock budget per target [s] (finite, > 0; None = none):
             when it runs out, the best q so far comes back with reason ``"time budget"``.
             KDL's methods refuse it.
+        constraints: the default method's hard linear inequalities on the joints, kept at every
+            iterate on top of the joint limits: a :class:`~icubkin.ik.constraints.LinearConstraints`
+            (A (c, nq), lower (c,), upper (c,), radians for revolute joints), or a registered name:
+            ``"ikin"`` = iKin's seven arm constraints (``iCubAdditionalArmConstraints``, hardware
+            2.5) on each iCub arm of the model, the rows over frozen joints dropped as iKin does.
+            Success then also needs every row to hold to 1e-9; q0 is projected onto them.
+            KDL's methods refuse it.
         data: a :class:`~icubkin.kinematics.Data` for the default method's allocation-free path
             (one target): its buffers hold the answer until the next call.
 
@@ -122,6 +133,9 @@ def ik(
         timeout = _UNSET
     given = {"tol_pos": tol_pos, "tol_rot": tol_rot, "max_iter": max_iter, "seed": seed, "velocity": velocity}
     given["timeout"] = timeout
+    if constraints is None:
+        constraints = _UNSET
+    given["constraints"] = constraints
     if isinstance(targets, Mapping):
         if not targets:
             raise ModelError("targets must be a non-empty {tip segment name: 4x4 pose} mapping")
@@ -141,8 +155,12 @@ def ik(
     if data is not None and not isinstance(data, Data):
         raise ArgumentTypeError(f"data must be an icubkin.Data, got {type(data).__name__}")
     if m is IKMethod.DEFAULT:
-        _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed", "timeout"})
+        _refuse(m, given, {"tol_pos", "tol_rot", "max_iter", "seed", "timeout", "constraints"})
+        from .constraints import as_constraints
         from .position import solve_default
+
+        frozen_names = tuple(n for n, w in zip(model.joint_names, weights) if w == 0.0)
+        rows = None if constraints is _UNSET else as_constraints(constraints, model, frozen_names)
 
         tws = _task_weights(task_weights, tips)
         return solve_default(
@@ -157,6 +175,7 @@ def ik(
             max_iter=(2000 if len(tips) == 1 else 3000) if iters is None else iters,
             seed=0 if seed is _UNSET else options.seed_value(seed),
             timeout=None if timeout is _UNSET else options.positive(timeout, "timeout"),
+            constraints=rows,
             data=data,
         )
     if data is not None:

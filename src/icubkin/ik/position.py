@@ -20,6 +20,7 @@ from ..kernels.threads import launch
 from ..kinematics import Data, fk
 from ..kinematics.inputs import as_float, non_finite_error
 from ..model.compiled import Model
+from .constraints import LinearConstraints
 from .result import IKReason, IKResult
 
 __all__ = ["solve_default", "used_joints", "weighted_errors"]
@@ -131,6 +132,7 @@ def solve_default(
     max_iter: int,
     seed: int,
     timeout: float | None = None,
+    constraints: LinearConstraints | None = None,
     data: Data | None = None,
 ) -> IKResult:
     """Solve for several tips of one model at once.
@@ -147,6 +149,9 @@ def solve_default(
             counted from the start of this call for one target, from the start of its own solve for
             each target of a batch: when it runs out, the best q so far is returned with reason
             ``"time budget"`` (success only if it meets the tolerances).
+        constraints: hard rows ``lower <= A q <= upper`` (validated, :mod:`icubkin.ik.constraints`)
+            kept at every iterate; success also needs them to hold to 1e-9. None: none (the
+            kernel gets empty (0, nq) rows and takes its unconstrained path).
         data: a :class:`~icubkin.kinematics.Data` whose buffers one target's solve reuses.
     """
     t_entry = time.monotonic()  # the kernel's clock; one target's budget counts from here
@@ -162,8 +167,9 @@ def solve_default(
         s = s.copy() if s is joint_weights else s
         s.setflags(write=False)
     Q0 = _start(model, q0, batch, B, s)
+    CA, cl, cu = _no_rows(model) if constraints is None else constraints
     if not s.any():
-        return _nothing_moves(model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch)
+        return _nothing_moves(model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch, constraints)
     attempt_iter = 60 + 4 * int(np.count_nonzero(s))
     ints, geo, starts = _stacked(model, tips)
     tw = np.ascontiguousarray(task_weights[0][None] if k == 1 else np.stack(task_weights), dtype=np.float64)
@@ -174,7 +180,8 @@ def solve_default(
         Q = np.empty((1, n)) if data is None else data.for_model(model).q[None]
         Q[0] = Q0[0]  # the kernel writes its best q; should it find none (a non-finite error), the start stands
         errs = np.full((1, k, 2), np.nan)
-        work = np.empty(kernel.work_size(n, k)) if data is None else data.work(kernel.work_size(n, k))
+        size = kernel.work_size(n, k, len(CA))
+        work = np.empty(size) if data is None else data.work(size)
         st, it = kernel.solve_one(
             ints,
             geo,
@@ -184,6 +191,9 @@ def solve_default(
             s,
             lo,
             up,
+            CA,
+            cl,
+            cu,
             Q0[0],
             tol_pos,
             tol_rot,
@@ -219,6 +229,9 @@ def solve_default(
                 s,
                 lo,
                 up,
+                CA,
+                cl,
+                cu,
                 Q0,
                 tol_pos,
                 tol_rot,
@@ -246,6 +259,14 @@ def solve_default(
     pos = errs[:, :, 0].max(axis=1) if k else np.zeros(B)
     rot = errs[:, :, 1].max(axis=1) if k else np.zeros(B)
     return IKResult.build(Q, success, pos, rot, iters, reasons, batch)
+
+
+def _no_rows(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Empty rows (0, nq), (0,), (0,) for the kernel: one array type with or without constraints."""
+    hit = model.cache.get("ik_no_rows")
+    if hit is None:
+        hit = model.cache["ik_no_rows"] = (np.zeros((0, model.nq)), np.zeros(0), np.zeros(0))
+    return hit
 
 
 def _far(model: Model, tips: tuple[str, ...], T: np.ndarray, tol_pos: float) -> np.ndarray:
@@ -279,14 +300,17 @@ def _position_scales(model: Model, tips: tuple[str, ...]) -> np.ndarray:
     return hit
 
 
-def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch) -> IKResult:
-    """Every joint weight is 0: success where the start already meets every target, else refused."""
+def _nothing_moves(model: Model, tips, T, Q0, task_weights, tol_pos, tol_rot, batch, constraints=None) -> IKResult:
+    """Every joint weight is 0: success where the start already meets every target (and the rows), else refused."""
     pos = np.zeros(len(Q0))
     rot = np.zeros(len(Q0))
     for t, tip in enumerate(tips):
         p, r = weighted_errors(fk(model, Q0, tip), T[:, t], task_weights[t])
         pos, rot = np.maximum(pos, p), np.maximum(rot, r)
     met = (pos <= tol_pos) & (rot <= tol_rot)
+    if constraints is not None:
+        v = Q0 @ constraints.A.T
+        met &= np.all((v >= constraints.lower - kernel.FEASIBLE) & (v <= constraints.upper + kernel.FEASIBLE), axis=1)
     if not met.all():
         raise ModelError(
             "the joint weights are all zero (or every joint that moves a tip is frozen): no joint may "

@@ -195,3 +195,12 @@ def damped_step6(J, e, s, act, na, lam, P, dq):
     ee = e[0] * e[0] + e[1] * e[1] + e[2] * e[2] + e[3] * e[3] + e[4] * e[4] + e[5] * e[5]
     yy = y0 * y0 + y1 * y1 + y2 * y2 + y3 * y3 + y4 * y4 + y5 * y5
     return 0.5 * (ee - lam * lam * yy)
+
+
+@njit(cache=True)
+def solve(J, e, s, act, na, lam, P, A, L, inv, b, x, dq):
+    """The damped step for the columns ``act[:na]``: in scalars for one tip, else by loops."""
+    if J.shape[0] == 6:
+        damped_step6(J, e, s, act, na, lam, P, dq)
+    else:
+        damped_step(J, e, s, act, na, lam, P, A, L, inv, b, x, dq)

@@ -28,7 +28,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._lm import damped_step, damped_step6
+from ._linear import project, scratch_size, violation
+from ._lm import solve as _solve
 from ._step import FIXED, PRISMATIC, step
 from ._trig import LARGE, sincos_small
 from .clock import monotonic
@@ -48,6 +49,8 @@ _STALL_REL = 1e-3
 _CHECK_EVERY = 3
 _CHECK_FACTOR = 0.5
 _CHUNK = 32  # problems per scratch buffer in a batch
+_DRAWS = 16  # random restarts drawn at most per restart until one satisfies the linear rows
+FEASIBLE = 1e-9  # [rad]: how far a linear row may be violated at a successful answer
 
 
 @njit(cache=True, inline="always")
@@ -256,20 +259,11 @@ def _hold(cols, nc, q, d, lower, upper, act):
 
 
 @njit(cache=True)
-def _solve(J, e, s, act, na, lam, P, A, L, inv, b, x, dq):
-    """The damped step for the columns ``act[:na]``: in scalars for one tip, else by loops."""
-    if J.shape[0] == 6:
-        damped_step6(J, e, s, act, na, lam, P, dq)
-    else:
-        damped_step(J, e, s, act, na, lam, P, A, L, inv, b, x, dq)
-
-
-@njit(cache=True)
-def work_size(n, k):
-    """Length of the float64 scratch vector :func:`solve_one` needs for n joints and k tips."""
+def work_size(n, k, c):
+    """Length of the float64 scratch vector :func:`solve_one` needs for n joints, k tips and c linear rows."""
     m = 6 * k
     d = max(m, n)
-    return k + 3 * m * n + 2 * m + 4 * k + 2 * d * d + 3 * d + 8 * n
+    return k + 3 * m * n + 2 * m + 4 * k + 2 * d * d + 3 * d + 8 * n + scratch_size(n, c)
 
 
 @njit(cache=True)
@@ -282,6 +276,9 @@ def solve_one(
     s,
     lower,
     upper,
+    CA,
+    cl,
+    cu,
     q0,
     tol_p,
     tol_r,
@@ -294,6 +291,9 @@ def solve_one(
     work,
 ):
     """Solve one problem; ``q_out`` (n,) gets the best q, ``errs_out`` (k, 2) its errors.
+
+    ``CA`` (c, n), ``cl``/``cu`` (c,): rows ``cl <= CA q <= cu`` (c = 0: the unconstrained path, exactly);
+    q0, trial points, restarts are projected onto them (:mod:`._linear`); success needs them to ``FEASIBLE``.
 
     Returns (status, iterations). ``max_iter`` bounds the total over restarts;
     ``attempt_iter`` bounds one attempt before a restart; ``timeout`` [s] bounds the wall clock
@@ -353,6 +353,8 @@ def solve_one(
     o += n
     qn = work[o : o + n]
     o += n
+    nc = CA.shape[0]
+    pw = work[o : o + scratch_size(n, nc)]
     for t in range(k):
         unit = 1
         for i in range(6):
@@ -368,10 +370,13 @@ def solve_one(
             free[nf] = j
             nf += 1
     _copy(q0, q)
+    if nc > 0:
+        project(CA, cl, cu, s, lower, upper, q, pw)
     if max_iter <= 0:  # no iteration: the answer is q0, with its true errors
         _evaluate(ints, geo, starts, flags, targets, tw, q, S, C, J, e, errs)
         _keep(q, errs, q_out, errs_out)
-        return (CONVERGED if _converged(errs, tol_p, tol_r) else MAX_ITERATIONS), 0
+        ok = _converged(errs, tol_p, tol_r) and (nc == 0 or violation(CA, cl, cu, q) <= FEASIBLE)
+        return (CONVERGED if ok else MAX_ITERATIONS), 0
     state = np.uint64(seed)
     best_E = np.inf
     total = 0
@@ -387,7 +392,7 @@ def solve_one(
             if E < best_E:
                 best_E = E
                 _keep(q, errs, q_out, errs_out)
-            if _converged(errs, tol_p, tol_r):
+            if _converged(errs, tol_p, tol_r) and (nc == 0 or violation(CA, cl, cu, q) <= FEASIBLE):
                 _keep(q, errs, q_out, errs_out)
                 return CONVERGED, total
             if total >= max_iter:
@@ -418,6 +423,8 @@ def solve_one(
                 _solve(J, e, s, act, na2, lam, P, A, L, inv, b, x, dq)
             for j in range(n):
                 qn[j] = min(upper[j], max(lower[j], q[j] + dq[j]))
+            if nc > 0:
+                project(CA, cl, cu, s, lower, upper, qn, pw)
             E2 = _evaluate(ints, geo, starts, flags, targets, tw, qn, S, C, J2, e2, errs2)
             if E2 < E:  # accept (copies, not swapped names: a name bound to two arrays costs reference counts)
                 _copy(qn, q)
@@ -436,12 +443,18 @@ def solve_one(
             else:
                 since_progress += 1
         # restart from a random configuration within the limits (frozen and unbounded joints keep q0)
-        for i in range(n):
-            if s[i] != 0.0 and math.isfinite(lower[i]) and math.isfinite(upper[i]):
-                state, u = _splitmix(state)
-                q[i] = lower[i] + (upper[i] - lower[i]) * u
-            else:
-                q[i] = q0[i]
+        # (with linear rows: a few draws until one satisfies them, an interior start, else the last one projected)
+        for _ in range(1 if nc == 0 else _DRAWS):
+            for i in range(n):
+                if s[i] != 0.0 and math.isfinite(lower[i]) and math.isfinite(upper[i]):
+                    state, u = _splitmix(state)
+                    q[i] = lower[i] + (upper[i] - lower[i]) * u
+                else:
+                    q[i] = q0[i]
+            if nc == 0 or violation(CA, cl, cu, q) <= 0.0:
+                break
+        if nc > 0:
+            project(CA, cl, cu, s, lower, upper, q, pw)
 
 
 @njit(cache=True, parallel=True)
@@ -454,6 +467,9 @@ def solve_batch(
     s,
     lower,
     upper,
+    CA,
+    cl,
+    cu,
     Q0,
     tol_p,
     tol_r,
@@ -472,7 +488,7 @@ def solve_batch(
     only on its own inputs and seed, so it is the same in any chunk, on any thread.
     """
     B = targets.shape[0]
-    size = work_size(Q0.shape[1], starts.shape[0] - 1)
+    size = work_size(Q0.shape[1], starts.shape[0] - 1, CA.shape[0])
     chunks = (B + _CHUNK - 1) // _CHUNK
     for c in prange(chunks):
         work = np.empty(size)
@@ -486,6 +502,9 @@ def solve_batch(
                 s,
                 lower,
                 upper,
+                CA,
+                cl,
+                cu,
                 Q0[b],
                 tol_p,
                 tol_r,

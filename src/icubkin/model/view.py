@@ -8,6 +8,10 @@ functions here when they are imported: ``icubkin/__init__.py`` imports them, and
 a package's ``__init__`` before any of its modules, so the registry is always filled before a
 chain or tree can be used. This is dependency inversion, not a plugin system: there is exactly
 one implementation.
+
+Named constraint sets for the default IK (``chain.ik(T, constraints="ikin")``) come the same way:
+the layer that knows them (``wholebody``, iKin's arm rows) registers a builder by name, and
+:func:`constraint_set` builds one for a model.
 """
 
 from __future__ import annotations
@@ -15,7 +19,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
-__all__ = ["Evaluation", "register", "evaluation"]
+from ..errors import UnknownNameError
+
+__all__ = ["Evaluation", "register", "evaluation", "register_constraint_set", "constraint_set"]
 
 
 class Evaluation(NamedTuple):
@@ -44,3 +50,19 @@ def register(implementation: Evaluation) -> None:
 def evaluation() -> Evaluation:
     """The registered functions."""
     return _registered[0]
+
+
+_constraint_sets: dict[str, Callable[..., Any]] = {}
+
+
+def register_constraint_set(name: str, build: Callable[..., Any]) -> None:
+    """Install ``build(model, frozen) -> (A (c, nq), lower (c,), upper (c,))`` under ``name``."""
+    _constraint_sets[name] = build
+
+
+def constraint_set(name: str, model: Any, frozen: tuple[str, ...] = ()) -> Any:
+    """The named set's rows for ``model`` (joints in ``frozen`` do not move); UnknownNameError for an unknown name."""
+    build = _constraint_sets.get(name)
+    if build is None:
+        raise UnknownNameError(name, tuple(sorted(_constraint_sets)), "constraint set")
+    return build(model, frozen)

@@ -31,9 +31,10 @@ from collections.abc import Collection
 
 import numpy as np
 
+from ..errors import ModelError
 from .constraints import LinearConstraint
 
-__all__ = ["ikin_arm_constraints", "ikin_constraint", "ikin_constraints_for", "ARM_JOINTS"]
+__all__ = ["ikin_arm_constraints", "ikin_constraint", "ikin_constraints_for", "ikin_rows", "ARM_JOINTS"]
 
 ARM_JOINTS = ("shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow", "wrist_prosup")
 
@@ -101,3 +102,27 @@ def ikin_constraints_for(joint_names, hw_version: float = 2.5, frozen: Collectio
             if c is not None:
                 out.append(c)
     return out
+
+
+def ikin_rows(model, frozen: Collection[str] = (), hw_version: float = 2.5):
+    """iKin's rows of every arm of ``model`` (whose five arm joints it has), over all its joints.
+
+    Returns ``(A (c, nq), lower (c,), upper (c,))`` in radians, ``nq = len(model.joint_names)``: the
+    default IK's ``constraints="ikin"`` (registered by ``icubkin/__init__.py``). Raises
+    :class:`~icubkin.errors.ModelError` when the model has no complete iCub arm.
+    """
+    names = tuple(model.joint_names)
+    col = {n: i for i, n in enumerate(names)}
+    blocks = []
+    for side in ("r", "l"):
+        if all(f"{side}_{j}" in col for j in ARM_JOINTS):
+            A5, lo, hi, arm = ikin_arm_constraints(side, hw_version, frozen)
+            A = np.zeros((len(A5), len(names)))
+            A[:, [col[n] for n in arm]] = A5
+            blocks.append((A, lo, hi))
+    if not blocks:
+        raise ModelError(
+            "constraints='ikin' needs an iCub arm (r_/l_ shoulder_pitch, shoulder_roll, shoulder_yaw, elbow, "
+            f"wrist_prosup) among the model's joints; it has {', '.join(names[:6])}{', ...' if len(names) > 6 else ''}"
+        )
+    return tuple(np.concatenate(parts) for parts in zip(*blocks))
