@@ -9,8 +9,7 @@ import pytest
 
 import icubkin
 from icubkin.errors import ArgumentTypeError, ModelError, ShapeError, UnknownNameError
-from icubkin.ik import pose_errors
-from icubkin.ik.constraints import LinearConstraints
+from icubkin.ik import LinearConstraints, pose_errors
 from icubkin.wholebody.ikin import ikin_arm_constraints
 
 TOL_P, TOL_R, FEAS = 1e-5, 1e-4, 1e-9

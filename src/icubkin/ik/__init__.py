@@ -2,10 +2,12 @@
 
 ``ik(model, targets, q0, ...)`` and ``ik_velocity(model, q, twist, ...)`` are the entry points
 (:mod:`icubkin.ik.api` holds the options vocabulary); :mod:`icubkin.ik.weights` says what a joint
-or task weight means, once for every method.
+or task weight means, once for every method; :class:`LinearConstraints` are the default method's
+hard joint inequalities (``constraints=``, :mod:`icubkin.ik.constraints`).
 """
 
 from .api import IKMethod, VelocityMethod, ik, ik_velocity
+from .constraints import LinearConstraints
 from .result import IKReason, IKResult, pose_errors
 from .velocity import VelocityInfo, solve_velocity
 
@@ -19,4 +21,5 @@ __all__ = [
     "VelocityInfo",
     "solve_velocity",
     "pose_errors",
+    "LinearConstraints",
 ]

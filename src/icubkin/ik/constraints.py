@@ -37,8 +37,12 @@ def as_constraints(constraints, model, frozen: tuple[str, ...] = ()) -> LinearCo
     """
     if constraints is None:
         return None
-    if isinstance(constraints, str):
-        constraints = constraint_set(constraints, model, frozen)
+    if isinstance(constraints, str):  # a named set: built and checked once per model and frozen joints
+        cache = model.cache.setdefault("ik_constraint_sets", {})
+        key = (constraints, tuple(frozen))
+        if key not in cache:
+            cache[key] = as_constraints(constraint_set(constraints, model, frozen), model)
+        return cache[key]
     if not isinstance(constraints, tuple) or len(constraints) != 3:
         raise ArgumentTypeError(
             f"constraints must be None, a name (e.g. 'ikin') or LinearConstraints(A, lower, upper), got {constraints!r}"
