@@ -183,3 +183,16 @@ def test_bad_inputs_refused(robot):
         arm.ik(T, method="nr_jl", constraints="ikin")
     with pytest.raises(ModelError, match="iCub arm"):
         robot.chain("r_foot").ik(robot.chain("r_foot").fk(robot.chain("r_foot").neutral()), constraints="ikin")
+
+
+def test_projection_of_random_starts_lands_inside(robot):
+    """Starts anywhere (outside the limits too): the projected start keeps the limits and every row to 1e-9."""
+    arm = robot.chain("r_hand")
+    rng = np.random.default_rng(0)
+    Q0 = arm.lower - 0.5 + (arm.upper - arm.lower + 1.0) * rng.random((2000, arm.nq))
+    T = np.broadcast_to(arm.fk(arm.clip(arm.neutral())), (len(Q0), 4, 4))
+    sol = arm.ik(T, Q0, constraints="ikin", max_iter=0)
+    assert _satisfied(arm, sol.q).all()
+    assert np.all((sol.q >= arm.lower) & (sol.q <= arm.upper))
+    moved = ~_satisfied(arm, arm.clip(Q0), tol=0.0)
+    assert moved.any() and np.all(np.abs(sol.q - arm.clip(Q0))[~moved] == 0.0)  # a feasible start stays put
