@@ -243,3 +243,37 @@ def test_the_viewer_overlay(cli_map):
         assert np.array_equal(handle.colors, index_colors(index, index.max()))
         assert len(np.unique(handle.colors, axis=0)) > 1  # coloured by the index, not one colour
     assert tuple(index_colors(np.array([0.0, 100.0]))[0]) != tuple(index_colors(np.array([0.0, 100.0]))[1])
+
+
+def test_a_map_with_ikin_constraints_is_its_definition_and_feasible(arm, tmp_path):
+    """--constraints ikin: each voxel's solves keep iKin's arm rows (the map equals direct constrained calls)."""
+    from icubkin.wholebody import ikin_arm_constraints
+
+    out = tmp_path / "ikin"
+    args = ["--tip", "r_hand", "--resolution", "0.2", "--orientations", "4", "--block", "4", "--workers", "1"]
+    assert main(["reachability", *args, "--constraints", "ikin", "--out", str(out)]) == 0
+    ds = read_map(out)
+    assert ds.attrs["constraints"] == "ikin"
+    model = icubkin.compile(arm)
+    q0 = model.clip(model.neutral())
+    A, lower, upper, names = ikin_arm_constraints("r", 2.5, ())
+    cols = model.columns(names)
+    reached = 0
+    for p in np.argwhere(ds.position_reachable.values):
+        x, y, z = (float(ds[c].values[i]) for c, i in zip("xyz", p))
+        T = np.eye(4)
+        T[:3, 3] = (x, y, z)
+        seed = voxel_seed(0, np.round(np.array([x, y, z]) / 0.2).astype(int))
+        pos = icubkin.ik.ik(
+            model, T, q0, task_weights="position", frozen=TORSO_JOINTS, max_iter=400, seed=seed, constraints="ikin"
+        )
+        assert pos.success
+        targets = np.broadcast_to(T, (4, 4, 4)).copy()
+        targets[:, :3, :3] = rotations(super_fibonacci(4))
+        full = icubkin.ik.ik(model, targets, pos.q, frozen=TORSO_JOINTS, max_iter=200, seed=seed, constraints="ikin")
+        assert float(ds.reachability_index.values[tuple(p)]) == 100 * full.success.sum() / 4
+        for q in np.vstack([pos.q[None], full.q[full.success]]):
+            r = A @ q[cols]
+            assert np.all(r >= lower - 1e-9) and np.all(r <= upper + 1e-9)
+        reached += 1
+    assert reached > 0

@@ -50,8 +50,11 @@ def _reachability(args) -> int:
         max_iter_pose=args.max_iter,
         seed=args.seed,
         block=args.block,
+        constraints=args.constraints,
     )
-    label = f"icub {args.version}, root frame; torso {args.torso}"
+    label = f"icub {args.version}, root frame; torso {args.torso}" + (
+        "" if args.constraints == "none" else f"; {args.constraints} constraints"
+    )
     try:
         run = reachability_map(
             chain,
@@ -92,6 +95,12 @@ def register(subparsers) -> None:
     r.add_argument("--resolution", type=float, default=0.05, help="voxel edge [m] (default 0.05)")
     r.add_argument("--orientations", type=int, default=50, help="hand orientations per voxel, N (default 50)")
     r.add_argument("--torso", default="frozen", choices=TORSO_MODES, help="frozen (joint weight 0; default) or free")
+    r.add_argument(
+        "--constraints",
+        default="none",
+        choices=("none", "ikin"),  # icubkin.maps.block.CONSTRAINTS (not imported: the parser must start fast)
+        help="none (joint limits only; default) or ikin (iKin's arm constraints, hard in every solve)",
+    )
     r.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786)")
     r.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
     r.add_argument("--out", required=True, help="output directory (map.zarr, slices.png, runs.json)")

@@ -60,6 +60,7 @@ def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
         ik(model, T[0], q, task_weights=[1, 1, 1, 0, 0, 0])
         arm.ik(T[0], q)
         arm.ik(T, Q0)
+        arm.ik(T[0], q, constraints="ikin")  # iKin's arm constraints: the projection path
         for method in ("nr", "nr_jl", "lma"):
             ik(model, T[0], q, method=method)
 

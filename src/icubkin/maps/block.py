@@ -30,7 +30,10 @@ from ..model.compiled import Model
 from .grid import Grid, voxel_seed
 from .orientations import rotations, super_fibonacci
 
-__all__ = ["MapSpec", "BlockResult", "solve_block", "manipulability"]
+__all__ = ["MapSpec", "BlockResult", "solve_block", "manipulability", "CONSTRAINTS"]
+
+#: the constraint sets a map may keep (``"none"``: joint limits only)
+CONSTRAINTS = ("none", "ikin")
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,8 @@ class MapSpec:
         tol_pos [m], tol_rot [rad]: IK success tolerances.
         seed: the map's seed (each voxel's IK seed is derived from it and the voxel's lattice index).
         block: voxels along a block's edge.
+        constraints: ``"none"`` (joint limits only) or ``"ikin"`` (iKin's arm constraints, kept hard by
+            every IK solve: :func:`icubkin.ik.ik`'s ``constraints=``).
     """
 
     tip: str
@@ -58,9 +63,14 @@ class MapSpec:
     tol_rot: float = 1e-4
     seed: int = 0
     block: int = 6
+    constraints: str = "none"
 
     def __post_init__(self):
         from .. import options
+        from ..errors import UnknownNameError
+
+        if self.constraints not in CONSTRAINTS:
+            raise UnknownNameError(str(self.constraints), CONSTRAINTS, "constraint set")
 
         object.__setattr__(self, "resolution", options.positive(self.resolution, "resolution"))
         object.__setattr__(self, "frozen", tuple(str(n) for n in self.frozen))
@@ -113,6 +123,7 @@ def solve_block(model: Model, spec: MapSpec, grid: Grid, b: int, threads: dict[s
     free = np.ones(model.nq, dtype=bool)
     if spec.frozen:
         free[model.columns(spec.frozen)] = False
+    rows = None if spec.constraints == "none" else spec.constraints
     solves = 0
     for v in np.flatnonzero(within):
         seed = voxel_seed(spec.seed, L[v])
@@ -127,6 +138,7 @@ def solve_block(model: Model, spec: MapSpec, grid: Grid, b: int, threads: dict[s
             tol_pos=spec.tol_pos,
             max_iter=spec.max_iter_position,
             seed=seed,
+            constraints=rows,
         )
         solves += 1
         if not pos.success:
@@ -143,6 +155,7 @@ def solve_block(model: Model, spec: MapSpec, grid: Grid, b: int, threads: dict[s
             tol_rot=spec.tol_rot,
             max_iter=spec.max_iter_pose,
             seed=seed,
+            constraints=rows,
         )
         solves += N
         ok = np.asarray(full.success)

@@ -137,6 +137,7 @@ def _attrs(params: dict[str, Any], grid: Grid, label: str, extra: dict[str, Any]
         "tol_rot_rad": params["tol_rot"],
         "max_iter_position": params["max_iter_position"],
         "max_iter_pose": params["max_iter_pose"],
+        "constraints": params["constraints"],
         "seed": params["seed"],
         "seeds": "each voxel's IK seed = blake2b(seed, the voxel's lattice index) (icubkin.maps.grid.voxel_seed)",
         "reach_sphere_centre_m": list(grid.centre),
