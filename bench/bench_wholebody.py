@@ -45,6 +45,7 @@ import numpy as np
 import icubkin
 from icubkin import wholebody as wb
 from icubkin.robots.icub.official import icub_urdf_file
+from icubkin.robots.icub.poses import standing_q
 from icubkin.wholebody.base import rotation
 from icubkin.wholebody.qp import SOLVERS, solve_qp
 
@@ -53,24 +54,6 @@ DT = 0.01
 POSTURE_W = 1e-5
 FOOT_W = 100.0  # the soles held 100 times harder than the CoM (pink cost 10)
 COM_SHIFT = np.array([0.0, 0.03, -0.02])
-
-
-def start_q(tree) -> np.ndarray:
-    """Bent knees, arms away from the body (inside iKin's constraints), the soles on z = 0."""
-    q = tree.clip(tree.neutral())
-    idx = {n: i for i, n in enumerate(tree.joint_names)}
-    for s in "lr":
-        for j, v in (
-            ("shoulder_pitch", -0.3),
-            ("shoulder_roll", 0.6),
-            ("elbow", 0.9),
-            ("hip_pitch", 0.3),
-            ("knee", -0.6),
-            ("ankle_pitch", -0.3),
-        ):
-            q[idx[f"{s}_{j}"]] = v
-    q[2] -= tree.fk(q, "l_sole")[2, 3]
-    return q
 
 
 class Ours:
@@ -260,7 +243,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     repeats = 3 if a.quick else 15
     tree = icubkin.icub_urdf("iCubGazeboV2_5", floating_base=True)
-    q0 = start_q(tree)
+    q0 = standing_q(tree)
     ours = Ours(tree, q0)
     pink = Pink(tree, q0, ours.wb.limits.vmax)
     ours.run(5), pink.run(5)  # compile, warm caches

@@ -11,6 +11,7 @@ pytest.importorskip("daqp")
 import icubkin  # noqa: E402
 from icubkin import wholebody as wb  # noqa: E402
 from icubkin.robots.icub.official import icub_urdf_model  # noqa: E402
+from icubkin.robots.icub.poses import standing_q  # noqa: E402
 from icubkin.wholebody.base import rotation, so3_exp  # noqa: E402
 
 DT = 0.01
@@ -26,27 +27,9 @@ def tree(urdf):
     return urdf.tree
 
 
-def standing(tree) -> np.ndarray:
-    """Bent knees, arms out of iKin's forbidden zone, soles on z = 0."""
-    q = tree.clip(tree.neutral())
-    idx = {n: i for i, n in enumerate(tree.joint_names)}
-    for s in "lr":
-        for j, v in (
-            ("shoulder_pitch", -0.3),
-            ("shoulder_roll", 0.6),
-            ("elbow", 0.9),
-            ("hip_pitch", 0.3),
-            ("knee", -0.6),
-            ("ankle_pitch", -0.3),
-        ):
-            q[idx[f"{s}_{j}"]] = v
-    q[2] -= tree.fk(q, "l_sole")[2, 3]
-    return q
-
-
 @pytest.fixture(scope="module")
 def q0(tree):
-    return standing(tree)
+    return standing_q(tree)
 
 
 def _random_q(tree, rng):

@@ -113,13 +113,15 @@ def _command_steps() -> list[tuple[str, Callable[[], object]]]:
     from .main import main
 
     examples = [e for group in kinematics.EXAMPLES.values() for e in group] + list(exchange.EXAMPLES["info"])
+    # an example that reads a file another example writes (icub.urdf, ...) cannot run here
+    examples = [e for e in examples if not any(a.endswith((".urdf", ".xml")) for a in shlex.split(e))]
 
     def run(example: str) -> None:
-        argv = [a for a in shlex.split(example) if a != "icubkin"]
-        if any(a.endswith((".urdf", ".xml")) for a in argv):  # examples that read a file written by another
-            return
-        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-            main(argv)
+        err = io.StringIO()
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+            code = main([a for a in shlex.split(example) if a != "icubkin"])
+        if code == 2:  # bad input: the example itself is broken, so its kernels were not warmed
+            raise RuntimeError(f"warm-up example `icubkin {example}` failed: {err.getvalue().strip()}")
 
     return [(f"icubkin {e}", functools.partial(run, e)) for e in examples]
 

@@ -43,7 +43,7 @@ def fk(model: Model, q, tip: str | None = None, *, data: Data | None = None, out
     """
     try:
         path = model.path(tip)
-    except AttributeError:  # checked only on failure: the control loop pays nothing for it
+    except AttributeError:  # checked only on failure, and inlined (a helper cost 40 ns): the control loop pays nothing
         if isinstance(model, Model):
             raise
         raise _not_a_model(model) from None

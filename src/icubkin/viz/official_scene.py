@@ -23,14 +23,13 @@ from __future__ import annotations
 
 import functools
 import threading
-import time
 
 import numpy as np
 
 from ..errors import IcubkinError
 from ..robots.icub.official import DEFAULT_MODEL, icub_urdf_model
 from ..wholebody import soles_from_geometry, stability_margin, support_polygon
-from .viewer import _require_viser, _wxyz, limb_groups
+from .viewer import _require_viser, _wxyz, limb_groups, serve_until_interrupted
 
 __all__ = ["OfficialScene", "OfficialViewer", "load_mesh"]
 
@@ -258,10 +257,4 @@ class OfficialViewer:
 
     def serve_forever(self) -> None:  # pragma: no cover - interactive
         """Block until Ctrl+C, then close."""
-        try:
-            while True:
-                time.sleep(1.0)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            self.close()
+        serve_until_interrupted(self.close)

@@ -36,7 +36,7 @@ from ..errors import IcubkinError, UnknownNameError
 from ..robots.icub.poses import TorsoMode, seed_circle, torso_weights
 from .geometry import SkeletonGeometry, skeleton_geometry
 
-__all__ = ["Viewer", "END_EFFECTORS", "LIMBS", "limb_groups"]
+__all__ = ["Viewer", "END_EFFECTORS", "LIMBS", "limb_groups", "serve_until_interrupted"]
 
 #: The end-effectors that get a draggable target.
 END_EFFECTORS = ("r_hand", "l_hand", "r_foot", "l_foot")
@@ -76,6 +76,17 @@ def limb_groups(robot) -> dict[str, list[str]]:
         limb = "torso" if name in torso else next((lb for lb, js in chains.items() if name in js), "head")
         groups[limb].append(name)
     return {k: v for k, v in groups.items() if v}
+
+
+def serve_until_interrupted(close) -> None:  # pragma: no cover - interactive
+    """Block until Ctrl+C, then call ``close()`` (a viewer's serving loop)."""
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        close()
 
 
 def _wxyz(R) -> np.ndarray:
@@ -271,13 +282,7 @@ class Viewer:
 
     def serve_forever(self) -> None:  # pragma: no cover - interactive
         """Block until Ctrl+C, then close."""
-        try:
-            while True:
-                time.sleep(1.0)
-        except KeyboardInterrupt:
-            pass
-        finally:
-            self.close()
+        serve_until_interrupted(self.close)
 
     # --- internals ---------------------------------------------------------------------------
     def _tip(self, tip: str) -> str:

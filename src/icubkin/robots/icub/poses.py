@@ -27,6 +27,7 @@ from ...model.tree import Tree
 from .frames import FRAME_ROTATIONS, IcubFrame
 
 __all__ = [
+    "standing_q",
     "TORSO_JOINTS",
     "REACH_ARM",
     "TorsoMode",
@@ -105,3 +106,28 @@ def torso_weights(robot: Chain | Tree, mode: TorsoMode | str = TorsoMode.FROZEN)
     if mode is TorsoMode.FREE:
         return None
     return {n: 0.0 for n in TORSO_JOINTS if n in robot.joint_names}
+
+
+#: joint values [rad] of :func:`standing_q`, per side: knees bent, arms away from the body
+#: (inside iKin's arm constraints)
+STANDING = (
+    ("shoulder_pitch", -0.3),
+    ("shoulder_roll", 0.6),
+    ("elbow", 0.9),
+    ("hip_pitch", 0.3),
+    ("knee", -0.6),
+    ("ankle_pitch", -0.3),
+)
+
+
+def standing_q(tree: Tree) -> np.ndarray:
+    """A standing pose of a floating-base iCub (official URDF names): :data:`STANDING` on both
+    sides, others ``clip(neutral())``, the base lowered so that ``l_sole`` is on the ground z = 0
+    of the world frame."""
+    q = tree.clip(tree.neutral())
+    idx = {n: i for i, n in enumerate(tree.joint_names)}
+    for s in "lr":
+        for j, v in STANDING:
+            q[idx[f"{s}_{j}"]] = v
+    q[2] -= tree.fk(q, "l_sole")[2, 3]
+    return q
