@@ -60,7 +60,8 @@ def test_look_at_200_random_reachable_points(robot):
     fp = fixation_point(robot, res.q)
     err = np.linalg.norm(fp - pts, axis=-1)
     assert np.all(err <= 1e-3) and np.allclose(err, res.pos_error, atol=1e-15)
-    assert np.median(err) < 1e-9  # measured: the Newton stage converges to ~1e-10 m on almost every point
+    # measured: every point to ~1e-10 m or better (the Newton stage's own stop), far inside the 1 mm
+    assert np.median(err) < 1e-9 and err.max() < 1e-8
     assert np.all(h.within_limits(res.q, tol=0.0))
     assert np.all(h.eye_coords(res.q)[:, 2] >= min_allowed_vergence(robot) - 1e-12)
     # only the head moved: the torso (and everything else) kept q0

@@ -36,6 +36,7 @@ import numpy as np
 
 from .. import options
 from ..control.minjerk import MinJerkVelCtrl
+from ..errors import ModelError
 from .fixation import ParallelAxesError, fixation_data
 from .head import head_of
 from .look import _geometric_guess, _project, default_min_vergence, neck_pointing
@@ -192,7 +193,7 @@ class GazeController:
     def step(self, dt: float | None = None) -> np.ndarray:
         """Advance one controller period (``dt`` must be the period, if given); returns ``q`` (nq,)."""
         if dt is not None and abs(dt - self.period) > 1e-12:
-            raise ValueError(f"step(dt): this controller runs at its period {self.period} s, got {dt}")
+            raise ModelError(f"step(dt): this controller runs at its period {self.period} s, got dt = {dt}")
         h, Ts = self.head, self.period
         if self.target is None or (self.done and not self.tracking):
             self.t += Ts

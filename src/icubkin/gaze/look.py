@@ -226,11 +226,14 @@ def _look_one(robot, h: Head, x, q0, tol: float, vmin: float):
     q = neck_pointing(robot, x, q0)
     q, err, it = eyes_on(robot, x, q, vmin)
     ok, err = _assess(robot, h, q, x, tol, vmin)
-    if not ok:
+    if not ok or err > 1e-9:  # the eyes at a limit: let the neck help
         q2, _, it2 = _head_joint_solve(robot, x, q, vmin)
+        q3, _, it3 = eyes_on(robot, x, q2, vmin, guess=False)  # polish: Newton on the eyes from there
+        if _assess(robot, h, q3, x, tol, vmin)[1] < _assess(robot, h, q2, x, tol, vmin)[1]:
+            q2 = q3
         ok2, err2 = _assess(robot, h, q2, x, tol, vmin)
-        it += it2
-        if ok2 or err2 < err:
+        it += it2 + it3
+        if (ok2 or not ok) and err2 < err:
             q, ok, err = q2, ok2, err2
     return q, ok, err, it
 
