@@ -36,7 +36,7 @@ import numpy as np
 
 from .. import options
 from ..control.minjerk import MinJerkVelCtrl
-from ..errors import ModelError
+from ..errors import ModelError, ShapeError
 from .fixation import ParallelAxesError, fixation_data
 from .head import head_of
 from .look import _geometric_guess, _project, default_min_vergence, neck_pointing
@@ -114,7 +114,9 @@ class GazeController:
         self.tracking = bool(tracking)
         self.vmin = default_min_vergence(robot) if min_vergence is None else float(min_vergence)
         self.lo, self.up = h.eye_limits()
-        q = np.array(q0, dtype=np.float64)
+        q = options.real_array(q0, "q0").copy()
+        if q.shape != (h.nq,):
+            raise ShapeError(f"q0 must have shape ({h.nq},), got {q.shape}")
         q[h.neck] = np.clip(q[h.neck], robot.lower[h.neck], robot.upper[h.neck])
         self.q = h.with_eye_coords(q, _project(h, h.eye_coords(q), self.lo, self.up, self.vmin))
         self.t = 0.0
@@ -131,7 +133,8 @@ class GazeController:
         self._eyes_ctrl = MinJerkVelCtrl(self.period, 3)
         self._v_neck = np.zeros(3)
         self._counterv = np.zeros(3)
-        self._solver_clock = 0.0
+        self._ticks = 0  # controller periods since the start: the reference generator runs every other one
+        self._solver_every = max(1, int(round(IKIN_TIMING["solver_period"] / self.period)))
 
     # --- the fixation point and its split Jacobian -----------------------------------------
     def _fixation(self, q):
@@ -179,7 +182,7 @@ class GazeController:
     def _eyes_reference(self) -> None:
         """EyePinvRefGen: move the eyes' reference towards the target, with the counter-rotation."""
         h = self.head
-        dt = IKIN_TIMING["solver_period"]
+        dt = self._solver_every * self.period  # the generator's own period (20 ms at iKin's 10 ms)
         f_ref = self._fixation(h.with_eye_coords(self.q, self.eyes_ref))
         f_now = self._fixation(self.q)
         if f_ref is None or f_now is None:
@@ -198,9 +201,9 @@ class GazeController:
         if self.target is None or (self.done and not self.tracking):
             self.t += Ts
             return self.q
-        if self._solver_clock <= 1e-12:
+        if self._ticks % self._solver_every == 0:
             self._eyes_reference()
-        self._solver_clock = (self._solver_clock + Ts) % IKIN_TIMING["solver_period"]
+        self._ticks += 1
         g = h.eye_coords(self.q)
         v_neck = self._neck_ctrl.command(self.neck_time, self.neck_goal - self.q[h.neck])
         if self.saccade:  # a position move of the eyes at the saccade speed, per joint

@@ -61,7 +61,7 @@ def _closest(pL, zL, pR, zR):
     bad = np.abs(den) < ALMOST_ZERO
     if np.any(bad):
         k = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if np.ndim(bad) else ()
-        raise ParallelAxesError(k, float(-np.asarray(den)[k] if k else -den))
+        raise ParallelAxesError(k, float(abs(np.asarray(den)[k] if k else den)))
     dL = np.einsum("...i,...i->...", zL, w)
     eR = np.einsum("...i,...i->...", zR, w)
     tL = (dL - c * eR) / den
