@@ -1,133 +1,166 @@
-"""Balance quantities (issue 12, section 3): support polygon, stability margin, ZMP, CoP, on hand-made cases."""
+"""The official iCub free-standing in MuJoCo, and the balance run (issue 12, section 5).
+
+The model checks compare MuJoCo's compile of the official URDF with icubkin's own reading of it
+(poses, CoM, mass); the run checks replay the CI setting of ``icubkin balance`` once and test its
+goals and that its numbers agree with its own log.
+"""
 
 from __future__ import annotations
+
+import json
 
 import numpy as np
 import pytest
 
-from icubkin.wholebody import support as sp
+pytest.importorskip("mujoco")
+pytest.importorskip("icub_models")
+
+from icubkin.cli.main import main  # noqa: E402
+from icubkin.sim import balance, balance_report  # noqa: E402
+from icubkin.sim.official_sim import SOLE_GEOMS, OfficialSim, ServoSettings  # noqa: E402
 
 
-def _pose(x=0.0, y=0.0, z=0.0, yaw=0.0):
-    T = np.eye(4)
-    c, s = np.cos(yaw), np.sin(yaw)
-    T[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
-    T[:3, 3] = x, y, z
-    return T
+@pytest.fixture(scope="module")
+def sim():
+    return OfficialSim()
 
 
-def test_convex_hull_drops_inner_and_collinear_points_counter_clockwise():
-    pts = [[0, 0], [2, 0], [2, 1], [0, 1], [1, 0.5], [1, 0], [0.3, 0.7]]
-    H = sp.convex_hull(pts)
-    assert len(H) == 4
-    assert {tuple(p) for p in H} == {(0, 0), (2, 0), (2, 1), (0, 1)}
-    x, y = H[:, 0], H[:, 1]
-    assert 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) == pytest.approx(2.0)  # positive: ccw
-
-
-def test_support_polygon_of_two_feet_is_the_hull_of_both_rectangles():
-    foot = sp.Sole.box("foot", (0.2, 0.1, 0.01))
-    P = sp.support_polygon([foot, foot], [_pose(0, 0.1, 0.005), _pose(0, -0.1, 0.005)])
-    assert {tuple(np.round(p, 12)) for p in P} == {(-0.1, -0.15), (0.1, -0.15), (0.1, 0.15), (-0.1, 0.15)}
-    one = sp.support_polygon([foot], [_pose(1.0, 2.0, 0.0, yaw=np.pi / 2)])
-    assert {tuple(np.round(p, 12)) for p in one} == {(0.95, 1.9), (1.05, 1.9), (1.05, 2.1), (0.95, 2.1)}
-
-
-def test_support_polygon_of_shifted_feet_cuts_the_corners():
-    foot = sp.Sole.box("foot", (0.2, 0.1, 0.0))
-    P = sp.support_polygon([foot, foot], [_pose(0.1, 0.1), _pose(-0.1, -0.1)])
-    assert len(P) == 6  # two corners of each rectangle fall inside the hull
-    assert (-0.2, 0.05) not in {tuple(np.round(p, 12)) for p in P}
-
-
-@pytest.mark.parametrize(
-    ("point", "margin"),
-    [
-        ((1.0, 0.5), 0.5),
-        ((1.9, 0.5), 0.1),
-        ((0.2, 0.95), 0.05),
-        ((3.0, 0.5), -1.0),
-        ((3.0, 2.0), -np.sqrt(2)),
-        ((2.0, 0.5), 0.0),
-        ((1.0, -0.25), -0.25),
-    ],
-)
-def test_stability_margin_on_a_rectangle(point, margin):
-    rect = sp.convex_hull([[0, 0], [2, 0], [2, 1], [0, 1]])
-    assert sp.stability_margin(point, rect) == pytest.approx(margin, abs=1e-12)
-
-
-def test_stability_margin_matches_shapely_on_random_points():
-    shapely = pytest.importorskip("shapely")
-    from shapely.geometry import Point, Polygon
-
+def test_mujoco_model_is_the_official_one(sim):
+    """Mass, CoM and body poses equal icubkin's reading of the same URDF, at random joint values."""
+    tree = sim.tree
+    assert float(sim.model.body_mass.sum()) == pytest.approx(tree.mass, abs=1e-9)
+    assert tree.mass == pytest.approx(33.06, abs=0.01)
     rng = np.random.default_rng(3)
-    poly = sp.convex_hull(rng.normal(size=(12, 2)))
-    ref = Polygon(poly)
-    for p in rng.normal(scale=1.5, size=(200, 2)):
-        d = ref.exterior.distance(Point(p))
-        want = d if ref.contains(Point(p)) else -d
-        assert sp.stability_margin(p, poly) == pytest.approx(want, abs=1e-12)
-    assert shapely.__version__
+    lo, hi = tree.clip(np.full(tree.nq, -1e9)), tree.clip(np.full(tree.nq, 1e9))
+    for _ in range(5):
+        q = rng.uniform(np.maximum(lo, -2), np.minimum(hi, 2))
+        q[:6] = rng.uniform(-0.5, 0.5, 6)
+        sim.set_q(q)
+        np.testing.assert_allclose(sim.com(), tree.com(q), atol=1e-12)
+        for body in ("r_hand", "l_ankle_2", "head", "chest"):
+            T = tree.fk(q, body)
+            np.testing.assert_allclose(sim.data.body(body).xpos, T[:3, 3], atol=1e-12)
+            np.testing.assert_allclose(sim.data.body(body).xmat.reshape(3, 3), T[:3, :3], atol=1e-12)
+        np.testing.assert_allclose(sim.q(), q, atol=1e-12)
 
 
-def test_zmp_cart_table():
-    c = np.array([0.1, -0.2, 0.5])
-    assert np.allclose(sp.zmp_cart_table(c, np.zeros(3)), c[:2])
-    z = sp.zmp_cart_table(c, [1.0, 2.0, 0.0])
-    assert np.allclose(z, [0.1 - 0.5 / sp.GRAVITY, -0.2 - 1.0 / sp.GRAVITY])
-    assert np.allclose(sp.zmp_cart_table(c, [1.0, 0, 0], z_c=0.25, g=10.0), [0.075, -0.2])
+def test_nothing_holds_the_base(sim):
+    """No weld or equality, one free joint on root_link, every actuator on a hinge joint, no applied force."""
+    m, mj = sim.model, sim.mujoco
+    assert m.neq == 0
+    free = [j for j in range(m.njnt) if m.jnt_type[j] == mj.mjtJoint.mjJNT_FREE]
+    assert len(free) == 1 and m.body(m.jnt_bodyid[free[0]]).name == "root_link"
+    assert m.nu == 32
+    for a in range(m.nu):
+        assert m.actuator_trntype[a] == mj.mjtTrn.mjTRN_JOINT
+        assert m.jnt_type[m.actuator_trnid[a, 0]] == mj.mjtJoint.mjJNT_HINGE
+    assert not np.any(sim.data.xfrc_applied) and not np.any(sim.data.qfrc_applied)
 
 
-def test_zmp_of_a_sinusoidal_trajectory():
-    t = np.linspace(0.0, 2.0, 4001)
-    A, w, h = 0.02, 2 * np.pi, 0.5
-    com = np.stack([A * np.sin(w * t), np.zeros_like(t), np.full_like(t, h)], axis=1)
-    z = sp.zmp_of_trajectory(t, com)
-    want = A * np.sin(w * t) * (1.0 + h * w * w / sp.GRAVITY)
-    assert np.max(np.abs(z[5:-5, 0] - want[5:-5])) < 1e-5
-    assert np.all(z[:, 1] == 0.0)
+def test_torque_limits_come_from_the_urdf(sim):
+    caps = ServoSettings().torque_caps
+    for name, limit in zip(sim.actuated, sim.torque_limits):
+        if name.endswith("hip_pitch"):
+            assert limit == 55.5
+        elif any(k in name for k in ("hip", "knee", "ankle")):
+            assert limit == 37.0
+        else:  # the URDF's placeholder 50000: our stated caps
+            assert limit == caps[ServoSettings.group(name)]
 
 
-def test_center_of_pressure_of_hand_made_contacts():
-    corners = np.array([[0, 0, 0], [0.2, 0, 0], [0.2, 0.1, 0], [0, 0.1, 0]], dtype=float)
-    up = np.array([0, 0, 10.0])
-    assert np.allclose(sp.center_of_pressure(corners, [up] * 4), [0.1, 0.05])
-    F = np.array([up, up * 3, up * 3, up])  # three times the load on the x = 0.2 side
-    assert np.allclose(sp.center_of_pressure(corners, F), [0.15, 0.05])
-    # a force at height 0.1 with a horizontal part: its line of action meets z = 0 at x - h fx / fz
-    cop = sp.center_of_pressure([[0.0, 0.0, 0.1]], [[2.0, -1.0, 10.0]])
-    assert np.allclose(cop, [-0.02, 0.01])
-    # the moment about the CoP has no horizontal part
-    P = np.array([[0.1, 0.0, 0.02], [-0.05, 0.07, 0.0], [0.0, -0.04, 0.01]])
-    Fs = np.array([[1.0, 0.5, 20.0], [-2.0, 0.3, 15.0], [0.2, -0.1, 5.0]])
-    o = np.r_[sp.center_of_pressure(P, Fs), 0.0]
-    m = np.cross(P - o, Fs).sum(axis=0)
-    assert np.allclose(m[:2], 0.0, atol=1e-12)
-    with pytest.raises(Exception, match="vertical sum"):
-        sp.center_of_pressure(corners, [-up] * 4)
+def test_only_the_soles_touch_a_floor_when_standing(sim):
+    """At the standing pose on the floor, the contacts are the two sole boxes' corners, none else."""
+    ctrl_q = balance.standing_q(sim.tree)
+    ctrl_q[2] += balance.SOLE_CLEARANCE
+    sim.set_q(ctrl_q)
+    sim.step(200)
+    contacts, others = sim.contacts()
+    assert others == []
+    for side in SOLE_GEOMS:
+        pts, forces = contacts[side]
+        assert len(pts) >= 3
+        assert forces[:, 2].sum() > 0.3 * 9.81 * sim.tree.mass / 2
 
 
-def test_icub_soles_from_the_urdf_boxes():
-    official = pytest.importorskip("icubkin.robots.icub.official")
-    pytest.importorskip("icub_models")
-    m = official.icub_urdf_model("iCubGazeboV2_5", floating_base=True)
-    soles = sp.soles_from_geometry(m.geometry)
-    assert set(soles) == {"l_foot", "r_foot"}
-    tree = m.tree
-    q = tree.clip(tree.neutral())
-    q[2] -= tree.fk(q, "l_sole")[2, 3]
-    for s in soles.values():
-        P = sp.convex_hull(s.world_points(tree.fk(q, s.frame))[:, :2])
-        edges = sorted(np.round(np.linalg.norm(np.roll(P, -1, 0) - P, axis=1), 9))
-        assert edges == [0.072, 0.072, 0.16, 0.16]  # the 0.16 x 0.072 m sole box, flat on the ground
-    poly = sp.support_polygon(list(soles.values()), [tree.fk(q, s.frame) for s in soles.values()])
-    margin = sp.stability_margin(tree.com(q), poly)
-    assert 0.02 < margin < 0.2  # the standing iCub's CoM is well inside its feet
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("balance")
+    code = main(["balance", "--out", str(out), "--short", "--no-render", "--json"])
+    return code, out, json.loads((out / "summary.json").read_text()), np.load(out / "balance_log.npz")
 
 
-def test_convex_hull_of_degenerate_sets():
-    assert len(sp.convex_hull([[0, 0], [0, 0], [1, 1]])) == 2
-    assert {tuple(p) for p in sp.convex_hull([[0, 0], [1, 1], [2, 2], [1, 1]])} == {(0, 0), (2, 2)}  # collinear
-    H = sp.convex_hull([[0, 0], [1, 0], [1, 0], [0, 1], [0, 1]])
-    assert {tuple(p) for p in H} == {(0, 0), (1, 0), (0, 1)} and len(H) == 3
+def test_the_ci_run_meets_every_goal(ci_run):
+    code, _, s, _ = ci_run
+    failed = {k: g for k, g in s["goals"].items() if not g["passed"]}
+    assert failed == {} and s["passed"] and code == 0
+    assert s["fell"] is False and s["other_contacts"] == []
+    assert s["min_zmp_margin_m"] >= 0.010
+    assert s["single_support_s"] >= 2.0
+    assert s["max_foot_slip_m"] <= 0.002
+    assert s["constraint_violations"] == 0
+    assert s["reach_m"] > 0.25  # the hands got well ahead of the shoulders
+
+
+def test_the_summary_agrees_with_the_log(ci_run):
+    """The summary's numbers recomputed from the 100 Hz log, by other formulas."""
+    _, _, s, log = ci_run
+    t, f = log["t"], log["forces"]
+    assert len(t) > 1000 and log["q"].shape == (len(t), 38) and log["base_pose"].shape == (len(t), 6)
+    one_foot = ((f[:, 0, 2] > 10.0) != (f[:, 1, 2] > 10.0)).sum() * (t[1] - t[0])
+    assert one_foot == pytest.approx(s["single_support_s"], abs=0.05)
+    assert log["margin"].min() >= s["min_zmp_margin_m"] - 1e-12  # the summary saw every step
+    assert np.abs(log["joint_speed"]).max() <= s["max_joint_speed_rad_s"] + 1e-12
+    assert log["q"][:, 2].min() > 0.6 * s["standing_base_height_m"]
+    # on one foot, the ZMP is inside that foot: within its box around the left sole centre
+    single = (f[:, 1, 2] < 10.0) & (f[:, 0, 2] > 10.0)
+    d = log["zmp"][single] - log["sole_pos"][single, 0, :2]
+    assert np.all(np.abs(d[:, 0]) <= 0.08 - 0.01) and np.all(np.abs(d[:, 1]) <= 0.036 - 0.01)
+
+
+def test_at_rest_the_zmp_is_under_the_com(ci_run):
+    """Statics: once settled, the contact forces' centre of pressure is the CoM's ground projection."""
+    _, _, _, log = ci_run
+    last = slice(-10, None)  # the last 0.1 s of the 1 s settle
+    np.testing.assert_allclose(log["zmp"][last], log["com"][last, :2], atol=2e-3)
+    total = log["forces"][last].sum(axis=1)[:, 2]
+    np.testing.assert_allclose(total, 33.06 * 9.81, rtol=0.01)
+
+
+def test_fall_and_slip_detection_on_made_up_logs():
+    """The summary's fall and slip rules on a log where the robot sinks and a foot slides 3 mm."""
+    S = 100
+    phases = [balance.Phase("x", 0.1)]
+    sole = np.zeros((S, 2, 3))
+    sole[:, 0, 0] = np.linspace(0.0, 0.003, S)
+    forces = np.zeros((S, 2, 3))
+    forces[:, :, 2] = 150.0
+    q = np.zeros((S, 38))
+    q[:, 2] = np.linspace(0.6, 0.3, S)
+    run = balance.BalanceRun(
+        settings=balance.BalanceSettings(),
+        phases=phases,
+        actuated=("j",) * 32,
+        torque_limits=np.ones(32),
+        t=np.arange(S) * 1e-3,
+        q=q,
+        com=np.zeros((S, 3)),
+        zmp=np.zeros((S, 2)),
+        forces=forces,
+        sole_pos=sole,
+        polygon_margin=np.full(S, 0.05),
+        joint_speed=np.zeros((S, 32)),
+        torque=np.zeros((S, 32)),
+        phase=np.zeros(S, int),
+        tick_t=np.array([0.0]),
+        q_ref=np.zeros((1, 38)),
+        com_ref=np.zeros((1, 3)),
+        com_plan=np.zeros((1, 3)),
+        violation=np.zeros(1),
+        qp_ok=np.ones(1, bool),
+        hand_reach=0.0,
+        base_height0=0.6,
+    )
+    s = balance_report.summary(run)
+    assert s["fell"] is True and s["max_foot_slip_m"] == pytest.approx(0.003)
+    assert not s["goals"]["fell"]["passed"] and not s["goals"]["max_foot_slip_m"]["passed"] and not s["passed"]
+    assert s["single_support_s"] == 0.0

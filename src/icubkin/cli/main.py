@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..errors import IcubkinError
-from . import exchange, kinematics, reachability, report, sim, view, warmup
+from . import balance, exchange, kinematics, reachability, report, sim, view, warmup
 from .common import RAW, Parser, error_line
 
 EXAMPLES = """examples:
@@ -31,12 +31,13 @@ EXAMPLES = """examples:
   icubkin info icub.urdf
   icubkin export mjcf --frame root -o icub.xml
   icubkin sim circle --out sim_circle
+  icubkin balance --out balance
   icubkin reachability --tip r_hand --resolution 0.05 --orientations 20 --out rmap
   icubkin warmup
 """
 
 #: The groups in the order of ``icubkin --help``.
-GROUPS = (report, kinematics, view, exchange, sim, reachability, warmup)
+GROUPS = (report, kinematics, view, exchange, sim, balance, reachability, warmup)
 
 
 def build_parser() -> argparse.ArgumentParser:

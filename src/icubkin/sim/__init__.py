@@ -35,6 +35,13 @@ _EXPORTS = {
     "plot_circle": "circle",
     "plot_step": "circle",
     "reference_q": "circle",
+    "OfficialSim": "official_sim",
+    "ServoSettings": "official_sim",
+    "ContactSettings": "official_sim",
+    "official_spec": "official_sim",
+    "BalanceSettings": "balance",
+    "BalanceRun": "balance",
+    "run_balance": "balance",
 }
 
 __all__ = list(_EXPORTS)
