@@ -1,7 +1,7 @@
 """``icubkin balance``: the official iCub standing, on one foot, reaching and squatting in MuJoCo.
 
 Needs ``pip install icubkin[sim,official,wholebody]``. Writes ``summary.json`` (the measured numbers
-and the goals), ``balance_log.npz``, ``balance.png`` and ``balance.gif`` into ``--out``; exits 1
+and the goals), ``balance_log.npz``, ``balance.png``, ``balance.gif`` and ``balance_stills.png`` into ``--out``; exits 1
 when a goal is missed (the robot fell, the ZMP came within 10 mm of the support polygon's edge, a
 foot slipped more than 2 mm, less than 2 s on one foot, or a constraint was broken).
 """
@@ -46,6 +46,7 @@ def _balance(args) -> int:
         files["plot"] = out / "balance.png"
         if not args.no_render:
             files["animation"] = balance_report.render_balance(official, run, out / "balance.gif")
+            files["stills"] = balance_report.render_stills(official, run, out / "balance_stills.png")
         s["files"] = {k: str(v) for k, v in files.items()}
         balance_report.write_summary(s, out / "summary.json")
     except OSError as exc:

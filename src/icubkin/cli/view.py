@@ -25,6 +25,10 @@ def _view(args) -> int:
         )
     if args.model is not None:
         return _view_official(args, loopback)
+    if args.whole_body:
+        from ..errors import IcubkinError
+
+        raise IcubkinError("--whole-body needs --model (an icub-models robot, e.g. iCubGazeboV2_5)")
     from ..viz.viewer import Viewer
 
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
@@ -61,7 +65,7 @@ def _view_official(args, loopback: bool) -> int:
         raise IcubkinError("--map draws on the DH model's frame; it cannot be combined with --model")
     from ..viz.official_scene import OfficialViewer
 
-    viewer = OfficialViewer(name, host=args.host, port=args.port)
+    viewer = OfficialViewer(name, host=args.host, port=args.port, whole_body=args.whole_body)
     missing = len(viewer.scene.missing)
     if missing:
         print(f"icubkin: warning: {missing} meshes could not be read; those links are drawn as frames", file=sys.stderr)
@@ -103,7 +107,13 @@ def register(subparsers) -> None:
         subparsers,
         "view",
         "a local web viewer: sliders, draggable IK targets (pip install icubkin[viewer])",
-        ["view", "view --version v2.5 --port 8081", "view --map rmap", "view --model iCubGazeboV2_5"],
+        [
+            "view",
+            "view --version v2.5 --port 8081",
+            "view --map rmap",
+            "view --model iCubGazeboV2_5",
+            "view --model iCubGazeboV2_5 --whole-body",
+        ],
     )
     v.add_argument("--version", default="2008", choices=VERSIONS, help="model (default 2008)")
     v.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
@@ -119,4 +129,9 @@ def register(subparsers) -> None:
         help="show an official icub-models robot (e.g. iCubGazeboV2_5) with its meshes, CoM and support polygon",
     )
     v.add_argument("--map", default=None, metavar="DIR", help="overlay a map (icubkin reachability --out DIR)")
+    v.add_argument(
+        "--whole-body",
+        action="store_true",
+        help="with --model: drag the hands, feet and CoM with the whole-body IK (the feet stay, the CoM inside)",
+    )
     v.set_defaults(func=_view)

@@ -55,7 +55,7 @@ class BalanceSettings:
     ``hold``: the time on one foot with the right foot up [s]; ``lift``: the right foot's height [m];
     ``reach``: how far ahead of the standing shoulders the reach target is [m] (out of the arms'
     reach: they stop where balance forbids);
-    ``squat``: how far the CoM goes down [m]; ``com_margin``: the CoM's planned distance inside the
+    ``squat``: how far the base (the pelvis) goes down [m]; ``com_margin``: the CoM's planned distance inside the
     support polygon [m] (the measured ZMP must keep 10 mm); ``time_scale`` stretches every phase but
     the hold; ``rate``: the IK's rate [Hz].
     """
@@ -73,6 +73,9 @@ class BalanceSettings:
     hand_cost: float = 1.0
     posture_cost: float = 0.01
     reach_com_cost: float = 0.01
+    base_cost: float = 1000.0
+    chest_cost: float = 0.01
+    squat_posture_cost: float = 1.0
     com_gain: float = 0.02
     task_gain: float = 0.3
     limit_gain: float = 0.2
@@ -100,10 +103,16 @@ class Phase:
     phase's; ``None`` = :attr:`BalanceSettings.com_cost`): the reach lowers it so that the hands may
     pull the CoM forward until the hard support constraint, not the CoM task, stops them; the hold
     keeps the CoM target where the CoM is (``com="here"``) and the return raises the weight again.
-    ``plan_posture``: the phase's end posture is first solved to convergence (the CoM at its end value,
-    the feet fixed, nearest the standing pose) and the posture task's reference moves there along the
-    phase. Without it a squat drives the ankles into their limits and the IK then reconfigures the
-    hips and torso within a few ticks; with it the whole body bends together."""
+    ``base_drop``: the squat's depth [m]. The phase's end posture is solved first: the base
+    (``root_link``, the pelvis) this far below its standing height, the chest as upright as it can
+    be, the CoM over the feet, the feet fixed, nearest the standing pose. The ankle limits (+-35 deg
+    in the URDF) make a 10 cm squat with an upright trunk impossible: the chest leans about 20 deg.
+    ``posture_weight``: the posture task's weight at the phase's end (blended from the previous
+    phase's; ``None`` = :attr:`BalanceSettings.posture_cost`). The squat and the stand-up raise it
+    so that the joints follow the minimum-jerk path between the two solved postures; the CoM height
+    is then no task (``com_height=False``). Tracking the pelvis height instead drove the ankles into
+    their limits and out again, and each change of the QP's active set jerked the hips (15 rad/s^2
+    for a tick, the ZMP at the heels' edge for 2 ms)."""
 
     name: str
     duration: float
@@ -111,14 +120,15 @@ class Phase:
     com: object = (0.0, 0.0, 0.0)
     lift: float = 0.0
     hands: str | None = None
-    plan_posture: bool = False
+    base_drop: float | None = None
+    posture_weight: float | None = None
+    com_height: bool = True
     com_weight: float | None = None
 
 
 def script(s: BalanceSettings) -> list[Phase]:
     """The sequence of phases of the run (see the module docstring)."""
     k = s.time_scale
-    down = (0.0, 0.0, -s.squat)
     return [
         Phase("stand", 1.0 * k),
         Phase("shift left", 2.0 * k, com="left"),
@@ -130,8 +140,8 @@ def script(s: BalanceSettings) -> list[Phase]:
         Phase("reach forward", 3.0 * k, hands="reach", com_weight=s.reach_com_cost),
         Phase("hold the reach", 1.0 * k, com="here", hands="stop", com_weight=s.reach_com_cost),
         Phase("hands back", 3.0 * k, hands="home"),
-        Phase("squat", 2.5 * k, com=down, plan_posture=True),
-        Phase("stand up", 2.5 * k, plan_posture=True),
+        Phase("squat", 2.5 * k, base_drop=s.squat, posture_weight=s.squat_posture_cost, com_height=False),
+        Phase("stand up", 2.5 * k, posture_weight=s.squat_posture_cost, com_height=False),
         Phase("settle", s.settle),
     ]
 
@@ -147,7 +157,9 @@ class BalanceRun:
     ``torque`` (S, 32) [N m], ``other_contacts`` the bodies other than the soles that touched the
     floor, ``phase`` (S,) the phase index. Tick rows: ``tick_t``, ``q_ref`` (T, 38), ``com_ref``
     (T, 3) the scripted CoM, ``com_plan`` (T, 3) the reference robot's CoM, ``violation`` (T,) the
-    largest hard-constraint violation at the reference [rad or m], ``qp_ok`` (T,) bool.
+    largest hard-constraint violation at the reference [rad or m], ``qp_ok`` (T,) bool. ``hand_reach``
+    [m]: how far ahead of the standing shoulders the hands got; ``squat``: the simulated robot at the
+    squat's bottom (``base_drop_m``, ``com_drop_m``, ``chest_tilt_deg``).
     """
 
     settings: BalanceSettings
@@ -172,6 +184,7 @@ class BalanceRun:
     qp_ok: np.ndarray
     hand_reach: float
     base_height0: float
+    squat: dict = field(default_factory=dict)
     other_contacts: list[str] = field(default_factory=list)
     qpos: np.ndarray | None = None
 
@@ -200,6 +213,8 @@ class _Controller:
         self.q = q.copy()
         self.T_l = tree.fk(q, "l_sole")
         self.T_r = tree.fk(q, "r_sole")
+        self.T_base = tree.fk(q, "root_link")
+        self.T_chest = tree.fk(q, "chest")
         self.com0 = tree.com(q)
         box_centre = soles["l_foot"].world_points(tree.fk(q, "l_foot")).mean(axis=0)
         self.com_left = np.array([box_centre[0], box_centre[1], self.com0[2]])
@@ -222,8 +237,10 @@ class _Controller:
         T_r[2, 3] += lift + self.dz
         posture = start["posture"] + a * (end["posture"] - start["posture"])
         w = start["com_w"] + a * (end["com_w"] - start["com_w"])
-        com_task = wb.ComTask(com_ref, cost=[w, w, self.settings.com_cost], gain=self.settings.task_gain)
-        tasks: list = [com_task, wb.PostureTask(posture, self.settings.posture_cost)]
+        wz = self.settings.com_cost if end["com_height"] else 0.0
+        com_task = wb.ComTask(com_ref, cost=[w, w, wz], gain=self.settings.task_gain)
+        wp = start["posture_w"] + a * (end["posture_w"] - start["posture_w"])
+        tasks: list = [com_task, wb.PostureTask(posture, wp)]
         if end["hands"] is not None:
             w = np.r_[np.full(3, self.settings.hand_cost), np.zeros(3)]
             for h in ("l_hand", "r_hand"):
@@ -235,6 +252,15 @@ class _Controller:
         info = solver.step_info(self.q, tasks, dt, hard=hard)
         self.q = solver.integrate(self.q, info.v, dt)
         return com_ref, solver.violation(self.q), info.ok
+
+    def _squat_tasks(self, drop: float) -> list:
+        """The base ``drop`` [m] below its standing height, the chest upright (soft)."""
+        s = self.settings
+        T = self.T_base.copy()
+        T[2, 3] -= drop
+        base = wb.FrameTask("root_link", T, weights=[0, 0, s.base_cost, 0, 0, 0], gain=s.task_gain)
+        c = s.chest_cost
+        return [base, wb.FrameTask("chest", self.T_chest, weights=[0, 0, 0, c, c, c], gain=s.task_gain)]
 
     def force_feedback(self, forces: np.ndarray, support: str, dt: float) -> None:
         """Foot force difference control (Kajita et al., IROS 2010): raise the right foot's target
@@ -265,6 +291,8 @@ class _Controller:
             "hands": {h: self.tree.fk(self.q, h)[:3, 3] for h in ("l_hand", "r_hand")},
             "posture": self.q0,
             "com_w": self.settings.com_cost,
+            "posture_w": self.settings.posture_cost,
+            "com_height": True,
         }
 
     def end_values(self, phase: Phase, start: dict) -> dict:
@@ -279,13 +307,23 @@ class _Controller:
         if hands is not None and start["hands"] is None:
             start["hands"] = self.values()["hands"]
         com = self.com_target(phase.com)
-        posture = self.q0
-        if phase.plan_posture:
-            tasks = [wb.ComTask(com, cost=self.settings.com_cost), wb.PostureTask(self.q0, self.settings.posture_cost)]
-            feet = [wb.FrameTask("l_sole", self.T_l), wb.FrameTask("r_sole", self.T_r)]
-            posture = self.solvers["both"].solve(self.q, tasks, hard=feet, max_iter=2000).q
         com_w = self.settings.com_cost if phase.com_weight is None else phase.com_weight
-        return {"com": com, "lift": phase.lift, "hands": hands, "posture": posture, "com_w": com_w}
+        posture = self.q0
+        if phase.base_drop is not None:
+            tasks = [wb.ComTask(com, cost=[com_w, com_w, 0.0]), wb.PostureTask(self.q0, self.settings.posture_cost)]
+            feet = [wb.FrameTask("l_sole", self.T_l), wb.FrameTask("r_sole", self.T_r)]
+            tasks += self._squat_tasks(phase.base_drop)
+            posture = self.solvers["both"].solve(self.q, tasks, hard=feet, max_iter=3000).q
+        posture_w = self.settings.posture_cost if phase.posture_weight is None else phase.posture_weight
+        return {
+            "com": com,
+            "lift": phase.lift,
+            "hands": hands,
+            "posture": posture,
+            "com_w": com_w,
+            "posture_w": posture_w,
+            "com_height": phase.com_height,
+        }
 
 
 def _sole_sample(sim: OfficialSim, soles: dict):
@@ -327,6 +365,8 @@ def run_balance(settings: BalanceSettings | None = None, *, keep_qpos: bool = Fa
     ticks: dict[str, list] = {k: [] for k in ("t", "q", "ref", "plan", "viol", "ok")}
     qpos, others = [], set()
     reach = 0.0
+    squat: dict = {}
+    chest0 = sim.data.body("chest").xmat.reshape(3, 3).copy()
     ff = sim.load_torques() * 0.0
     forces = np.zeros((2, 3))
     end = {**ctrl.values(), "hands": None}
@@ -366,6 +406,13 @@ def run_balance(settings: BalanceSettings | None = None, *, keep_qpos: bool = Fa
                 rows["ph"].append(k)
                 if keep_qpos:
                     qpos.append(sim.data.qpos.copy())
+        if phase.base_drop and phase.base_drop > 0:  # the bottom of the squat, as simulated
+            R = sim.data.body("chest").xmat.reshape(3, 3)
+            squat = {
+                "base_drop_m": float(ctrl.q0[2] - sim.base_height()),
+                "com_drop_m": float(ctrl.com0[2] - sim.com()[2]),
+                "chest_tilt_deg": float(np.degrees(np.arccos(np.clip((R.T @ chest0)[2, 2], -1.0, 1.0)))),
+            }
         if phase.name == "hold the reach":
             now = ctrl.values()["hands"]
             reach = float(min((now[h] - ctrl.shoulders0[h]) @ FORWARD for h in now))
@@ -391,6 +438,7 @@ def run_balance(settings: BalanceSettings | None = None, *, keep_qpos: bool = Fa
         violation=np.array(ticks["viol"]),
         qp_ok=np.array(ticks["ok"]),
         hand_reach=reach,
+        squat=squat,
         base_height0=float(ctrl.q0[2]),
         other_contacts=sorted(others),
         qpos=np.array(qpos) if keep_qpos else None,
@@ -398,7 +446,7 @@ def run_balance(settings: BalanceSettings | None = None, *, keep_qpos: bool = Fa
 
 
 def short_settings() -> BalanceSettings:
-    """The CI setting: every phase 25 % faster, 2.1 s on one foot (18.1 s simulated).
+    """The CI setting: every phase 25 % faster, 2.1 s on one foot (18.9 s simulated, against 24.5).
 
     Halving the phases instead quadruples the accelerations, and the run then misses its goals (ZMP
     margin 0.1 mm, slip 2.8 mm): docs/balance.md has the sensitivity table.

@@ -29,7 +29,17 @@ import numpy as np
 
 from .balance import CONTACT_N, BalanceRun
 
-__all__ = ["GOALS", "summary", "save_log", "plot_balance", "render_balance", "CONTACT_N", "FALL_HEIGHT"]
+__all__ = [
+    "GOALS",
+    "STILLS",
+    "summary",
+    "save_log",
+    "plot_balance",
+    "render_balance",
+    "render_stills",
+    "write_summary",
+    "FALL_HEIGHT",
+]
 
 FALL_HEIGHT = 0.6  # fraction of the standing base height
 VIOLATION_TOL = 1e-6  # [rad or m]
@@ -86,6 +96,7 @@ def summary(run: BalanceRun, wall_s: float | None = None) -> dict:
         "constraint_violations": viol,
         "max_constraint_violation": float(run.violation.max()),
         "reach_m": run.hand_reach,
+        "squat": dict(run.squat),
         "min_base_height_m": float(height.min()),
         "standing_base_height_m": run.base_height0,
         "max_torque_fraction": float(np.abs(run.torque / run.torque_limits).max()),
@@ -210,6 +221,31 @@ def render_balance(sim, run: BalanceRun, path, fps: float = 12.0, speed: float =
         sim.mujoco.mj_forward(sim.model, sim.data)
         frames.append(sim.render(*size))
     return save_gif(frames, path, fps)
+
+
+#: the moments :func:`render_stills` shows: (phase name, fraction of the phase)
+STILLS = (("stand", 0.5), ("hold on one foot", 0.5), ("hold the reach", 1.0), ("squat", 1.0))
+
+
+def render_stills(sim, run: BalanceRun, path, size=(400, 300)) -> Path:
+    """A 2 x 2 PNG of the run's key moments (:data:`STILLS`), each labelled with its phase and time."""
+    from PIL import Image, ImageDraw
+
+    if run.qpos is None:
+        raise ValueError("the run kept no MuJoCo states: run it with keep_qpos=True")
+    names = [p.name for p in run.phases]
+    sheet = Image.new("RGB", (2 * size[0], 2 * size[1]))
+    for i, (phase, frac) in enumerate(STILLS):
+        rows = np.nonzero(run.phase == names.index(phase))[0]
+        r = rows[min(len(rows) - 1, int(frac * len(rows)))]
+        sim.data.qpos[:] = run.qpos[r]
+        sim.mujoco.mj_forward(sim.model, sim.data)
+        tile = Image.fromarray(sim.render(*size))
+        ImageDraw.Draw(tile).text((8, 6), f"{phase}, t = {run.t[r]:.1f} s", fill=(255, 255, 255))
+        sheet.paste(tile, ((i % 2) * size[0], (i // 2) * size[1]))
+    path = Path(path)
+    sheet.save(path, optimize=True)
+    return path
 
 
 def write_summary(summary_: dict, path) -> Path:

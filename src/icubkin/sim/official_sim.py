@@ -10,7 +10,8 @@ centre of mass equal :func:`icubkin.icub_urdf`'s to rounding (a test checks it).
   yaw, pitch, roll, then the joints) to MuJoCo's state.
 - **Contacts.** Each foot touches the floor through its URDF collision box (0.16 x 0.072 x 0.001 m,
   centred 10 mm below the ``*_sole`` frame: the URDF places it there), named ``l_sole_box`` /
-  ``r_sole_box``, with friction :attr:`ContactSettings.friction` and elliptic cones. Every other
+  ``r_sole_box``, with friction :attr:`ContactSettings.friction`, elliptic cones and a 5 ms contact
+  time constant. Every other
   collision mesh collides with the floor only (never with the robot), so a knee, a hand or the
   pelvis on the floor shows up as a contact: the balance run counts it as a fall.
 - **Servos.** Each of the 32 joints has a position servo ``tau = kp (q_ref - q) - kv qdot``
@@ -74,11 +75,19 @@ class ServoSettings:
 
 @dataclass(frozen=True)
 class ContactSettings:
-    """Floor contact: sliding, torsional, rolling friction (MuJoCo's three) and the physics step [s]."""
+    """Floor contact: sliding, torsional, rolling friction (MuJoCo's three), the physics step [s], and
+    the contact's time constant [s] (MuJoCo's ``solref``, critically damped).
+
+    ``timeconst`` 5 ms rather than MuJoCo's default 20 ms: with the default the 33 kg robot sinks
+    about a millimetre into the floor and its feet creep 2 mm under the lateral forces two
+    position-controlled legs press into the floor during the squat; at 5 ms they creep 0.4 mm (a
+    time constant must stay at least two physics steps, MuJoCo's stability rule).
+    """
 
     friction: tuple = (1.0, 0.02, 0.0001)
     timestep: float = 0.001
     impratio: float = 10.0
+    timeconst: float = 0.005
 
 
 def _urdf_text(name: str) -> tuple[str, dict[str, float]]:
@@ -121,12 +130,25 @@ def official_spec(
                 g.name = SOLE_GEOMS["l" if g.parent.name.startswith("l_") else "r"]
                 g.condim = 4  # sliding and torsional friction: a foot neither slides nor spins
                 g.friction = list(contact.friction)
+                g.solref = [contact.timeconst, 1.0]
     world = spec.worldbody
-    floor = world.add_geom(name="floor", type=mj.mjtGeom.mjGEOM_PLANE, size=[4, 4, 0.1], rgba=[0.82, 0.84, 0.86, 1])
+    spec.add_texture(
+        name="grid",
+        type=mj.mjtTexture.mjTEXTURE_2D,
+        builtin=mj.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=256,
+        height=256,
+        rgb1=[0.84, 0.85, 0.87],
+        rgb2=[0.70, 0.72, 0.75],
+    )
+    grid = spec.add_material(name="grid", texrepeat=[8, 8], texuniform=True)
+    grid.textures[mj.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    floor = world.add_geom(name="floor", type=mj.mjtGeom.mjGEOM_PLANE, size=[4, 4, 0.1], material="grid")
     floor.contype = floor.conaffinity = _FLOOR
     floor.friction = list(contact.friction)
+    floor.solref = [contact.timeconst, 1.0]
     world.add_light(pos=[0.5, -1.0, 3.0], dir=[-0.2, 0.3, -1.0], diffuse=[0.8, 0.8, 0.8], castshadow=False)
-    cam = world.add_camera(name="track", pos=[-1.6, -1.2, 0.9], mode=mj.mjtCamLight.mjCAMLIGHT_TRACKCOM)
+    cam = world.add_camera(name="track", pos=[-0.9, 1.6, 0.8], mode=mj.mjtCamLight.mjCAMLIGHT_TRACKCOM)
     cam.targetbody = "root_link"
     cam.mode = mj.mjtCamLight.mjCAMLIGHT_TARGETBODYCOM
     for j in spec.joints:
@@ -283,4 +305,3 @@ class OfficialSim:
         for r in self._renderers.values():
             r.close()
         self._renderers.clear()
-

@@ -67,7 +67,7 @@ class OfficialScene:
         tree: the fixed-base :class:`~icubkin.model.tree.Tree` (joint order of ``q``).
         meshes: ``[(link, mesh origin (4, 4) in the link frame, viser handle)]``, one per visual mesh loaded.
         missing: ``[(link, filename)]`` of the visual meshes that could not be read (drawn as frames).
-        offset: the displayed frame's height over the base frame [m] at the last ``q``.
+        offset: the base frame's height in the displayed frame [m] at the last ``q``.
         com: (3,) the CoM in the displayed frame [m]; ``polygon`` (k, 2) the support polygon there;
         margin: the static margin [m] (NaN when no polygon); ``contacts``: the soles in contact.
     """
@@ -135,26 +135,33 @@ class OfficialScene:
         i = self._index.get(link)
         return np.eye(4) if i is None else T_all[i]
 
-    def update(self, q) -> None:
-        """Move the meshes, CoM, projection and polygon to ``q`` (nq,) [rad]; the panel shows the margin."""
+    def update(self, q, base=None) -> None:
+        """Move the meshes, CoM, projection and polygon to ``q`` (nq,) [rad]; the panel shows the margin.
+
+        ``base``: the pose (4, 4) of the base frame (``root_link``) in the displayed frame, e.g. a
+        floating base's; by default the base frame shifted up so the lower sole is on the ground.
+        """
         q = np.asarray(q, dtype=np.float64)
         T_all = np.asarray(self.tree.fk_all(q))
         poses = {link: self.link_pose(T_all, link) for link in self.soles}
-        lows = {link: float(self.link_pose(T_all, SOLE_FRAMES[link])[2, 3]) for link in self.soles}
-        self.offset = -min(lows.values())
-        shift = np.eye(4)
-        shift[2, 3] = self.offset
+        if base is None:
+            shift = np.eye(4)
+            shift[2, 3] = -min(float(self.link_pose(T_all, SOLE_FRAMES[link])[2, 3]) for link in self.soles)
+        else:
+            shift = np.asarray(base, dtype=np.float64)
+        self.offset = float(shift[2, 3])
+        lows = {link: float((shift @ self.link_pose(T_all, SOLE_FRAMES[link]))[2, 3]) for link in self.soles}
         for link, origin, h in self.meshes:
             T = shift @ self.link_pose(T_all, link) @ origin
             h.position, h.wxyz = tuple(T[:3, 3]), tuple(_wxyz(T))
         for link, h in self.fallback_frames.items():
             T = shift @ self.link_pose(T_all, link)
             h.position, h.wxyz = tuple(T[:3, 3]), tuple(_wxyz(T))
-        self.com = np.asarray(self.tree.com(q), dtype=np.float64) + shift[:3, 3]
+        self.com = shift[:3, :3] @ np.asarray(self.tree.com(q), dtype=np.float64) + shift[:3, 3]
         self._com.position = tuple(self.com)
         self._com_ground.position = (float(self.com[0]), float(self.com[1]), 0.001)
         self._plumb.points = np.asarray([[self.com, [self.com[0], self.com[1], 0.0]]], dtype=np.float32)
-        self.contacts = tuple(link for link, z in lows.items() if z + self.offset <= self.contact_tol)
+        self.contacts = tuple(link for link, z in lows.items() if z <= self.contact_tol)
         self.polygon = support_polygon(
             [self.soles[c] for c in self.contacts], [shift @ poses[c] for c in self.contacts]
         )
@@ -179,11 +186,22 @@ class OfficialViewer:
 
     Args:
         name: the model (``iCubGazeboV2_5`` by default); host, port, verbose: as :class:`~icubkin.viz.viewer.Viewer`.
+        whole_body: the whole-body mode (:class:`~icubkin.viz.wholebody_drag.WholeBodyDrag`, attribute
+            ``whole_body``): the floating robot stands on the ground and its hands, feet and CoM are
+            dragged; the sliders are then not shown (a joint moved alone would lift a foot).
 
     ``set_q`` takes (nq,) [rad] in ``tree.joint_names`` order (clipped into the limits); the sliders follow.
     """
 
-    def __init__(self, name: str = DEFAULT_MODEL, *, host: str = "127.0.0.1", port: int = 8080, verbose: bool = False):
+    def __init__(
+        self,
+        name: str = DEFAULT_MODEL,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        verbose: bool = False,
+        whole_body: bool = False,
+    ):
         viser = _require_viser()
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         try:
@@ -202,6 +220,12 @@ class OfficialViewer:
         self._q = self.tree.clip(self.tree.neutral())
         self._sliders: dict = {}
         gui = self.server.gui
+        self.whole_body = None
+        if whole_body:
+            from .wholebody_drag import WholeBodyDrag
+
+            self.whole_body = WholeBodyDrag(self)
+            return
         gui.add_button("reset").on_click(lambda _: self.set_q(self.tree.clip(self.tree.neutral())))
         for limb, names in limb_groups(self.tree).items():
             with gui.add_folder(limb, expand_by_default=limb == "right leg"):

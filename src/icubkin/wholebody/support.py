@@ -75,7 +75,9 @@ def soles_from_geometry(geometry: Mapping, links: Sequence[str] = ("l_foot", "r_
 
 def convex_hull(points) -> np.ndarray:
     """The convex hull (k, 2) of 2D ``points`` (n, 2), counter-clockwise, no repeated or collinear vertex."""
-    P = np.asarray(points, dtype=float).reshape(-1, 2)
+    # snapped to 1e-12 m first: two x an ulp apart (two feet side by side, each from its own FK)
+    # sorted as different made the monotone chain drop a corner
+    P = np.round(np.asarray(points, dtype=float).reshape(-1, 2), 12)
     P = P[np.lexsort((P[:, 1], P[:, 0]))]  # by x then y; repeated points drop out of the chain
     if len(P) < 3:
         return np.unique(P, axis=0)
