@@ -59,7 +59,7 @@ class WholeBodyDrag:
         self._solvers: dict = {}
         self.q = standing_q(self.tree)
         self.feet = {s: self.tree.fk(self.q, s) for s in _FOOT}
-        self.last = None
+        self.last: wb.WholeBodyResult | None = None
         self._lock = threading.RLock()
         self._syncing = False
         s = viewer.server.scene
