@@ -29,6 +29,7 @@ LAYERS = {
     "dask": 7,  # distributed batch calls: over kinematics and ik
     "wholebody": 7,  # whole-body differential IK and balance: over kinematics (and ik's result reasons)
     "robots": 8,
+    "walking": 8,  # pattern generation (footsteps, LIPM/DCM CoM, ZMP, swing feet): over wholebody.support
     "gaze": 8,  # fixation, look_at, stereo and iKin's gaze controller: over ik's result and control.minjerk
     "maps": 8,  # reachability maps: over dask; the CLI passes the robot's choices in
     "sim": 9,
