@@ -39,8 +39,9 @@ class WalkParams:
     Footsteps and timing:
 
     - ``step_length`` [m]: the forward distance between consecutive footprints (left to right), so a
-      foot moves twice that in a step of steady walking; walking-controllers bounds it to
-      :data:`STEP_LENGTH_RANGE` (its ``referencePosition`` (0.1 0.0) is the 0.1 m default).
+      foot moves twice that in a step of steady walking. walking-controllers has no nominal step
+      length (its unicycle planner picks each step from the commanded velocity) but bounds it to
+      :data:`STEP_LENGTH_RANGE` (``minStepLength`` 0.05, ``maxStepLength`` 0.21); 0.1 m is the issue's.
     - ``step_duration`` [s]: one step, double support plus swing (``nominalDuration`` 0.9; the
       planner may stretch it within ``minStepDuration``/``maxStepDuration``, :data:`STEP_DURATION_RANGE`).
     - ``double_support`` [s]: the double-support part of a step. walking-controllers sets it as

@@ -44,7 +44,7 @@ import numpy as np
 from scipy.spatial import ConvexHull
 
 from ..options import choice, positive
-from ..wholebody.support import Sole, halfplanes, stability_margin
+from ..wholebody.support import Sole, halfplanes, soles_from_geometry, stability_margin
 from .footsteps import SIDES, Footstep, FootstepPlan
 from .lipm import com_of_dcm, dcm_of_zmp, preview_control
 from .params import WalkingError, WalkParams
@@ -89,8 +89,6 @@ def sole_boxes(tree, geometry, links=("l_foot", "r_foot"), frames=("l_sole", "r_
     (:func:`icubkin.wholebody.soles_from_geometry`). The foot-to-sole transform is fixed, so any q
     gives it.
     """
-    from ..wholebody.support import soles_from_geometry
-
     shapes = soles_from_geometry(geometry, links)
     q = tree.neutral()
     out = []
@@ -246,8 +244,11 @@ def plan_walk(
     ``left``, ``right`` (4, 4): the initial sole poses (default: the plan's); ``dt`` [s] the sample
     period (the tracker's, 0.01 at 100 Hz); ``soles``: the contact shapes (left, right) in the sole
     frames (default :data:`ICUB_SOLES`, the official iCub's boxes); ``method``: "dcm" (default) or
-    "preview". Raises :class:`WalkingError` for inconsistent steps or a plan whose ZMP cannot keep
-    :attr:`WalkParams.zmp_margin` inside the support polygon.
+    "preview". The footsteps' own times (lift-off, touch-down) are the walk's timing, the first
+    lift-off ending the initial double support; ``params`` gives the rest (final double support, ZMP
+    offset and margin, swing height and apex, CoM height). Raises :class:`WalkingError` for
+    inconsistent steps or a plan whose ZMP cannot keep :attr:`WalkParams.zmp_margin` inside the
+    support polygon.
     """
     p = params if params is not None else WalkParams()
     if not isinstance(p, WalkParams):
