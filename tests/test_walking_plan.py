@@ -194,3 +194,33 @@ def test_plot_and_planning_time(tmp_path, start):
     fig = walking.plot_plan(plan, tmp_path / "plan.png")
     assert (tmp_path / "plan.png").stat().st_size > 10_000
     assert len(fig.axes[0].patches) == 2 + len(steps)
+
+
+def _overlap(a, b) -> bool:
+    """Whether two convex polygons (k, 2) overlap (no separating edge normal)."""
+    from icubkin.wholebody.support import halfplanes
+
+    for P, Q in ((a, b), (b, a)):
+        N, d = halfplanes(P)
+        if np.any((Q @ N.T).min(axis=0) >= d - 1e-9):
+            return False
+    return True
+
+
+@pytest.mark.parametrize("deg, length", [(90 / 7, 0.0), (20.0, 0.1), (-20.0, 0.05)])
+def test_turning_while_walking_keeps_the_feet_apart(start, deg, length):
+    """Turns up to the iCub's 20 deg a step, on the spot or advancing: the plan keeps its margin,
+    reaches the heading, and the swinging sole's box never crosses the stance sole's on the way."""
+    T_l, T_r, com0 = start
+    steps = walking.turn(8, math.radians(deg), step_length=length, left=T_l, right=T_r)
+    p = walking.plan_walk(steps, None, com0)
+    assert p.min_margin >= p.params.zmp_margin
+    fin = steps.final_poses()
+    assert math.degrees(math.remainder(walking.yaw_of(fin["l"]) - walking.yaw_of(T_l), 2 * math.pi)) == pytest.approx(
+        7 * deg, abs=1e-9
+    )
+    for i in np.flatnonzero(~p.contact.all(axis=1)):
+        stance = "lr"[int(np.argmax(p.contact[i]))]
+        swing = "r" if stance == "l" else "l"
+        boxes = [walking.contact_polygon([dict(zip("lr", p.soles))[s]], [p.sole(s)[i]]) for s in (stance, swing)]
+        assert not _overlap(*boxes), f"t = {p.t[i]:.2f} s"
