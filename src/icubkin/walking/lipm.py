@@ -22,8 +22,6 @@ trailing axis works).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_discrete_are
-from scipy.signal import lfilter
 
 from ..options import count, positive
 
@@ -50,6 +48,8 @@ def dcm_of_zmp(zmp, dt: float, omega: float, xi_end=None) -> np.ndarray:
     ``p(t) + m / omega + K exp(-omega (t_{k+1} - t))``, so
     ``xi_k = p_k + m / omega + (xi_{k+1} - p_{k+1} - m / omega) exp(-omega dt)``.
     """
+    from scipy.signal import lfilter  # here: importing scipy.signal takes ~1 s
+
     p = np.asarray(zmp, dtype=float)
     a = np.exp(-omega * dt)
     m = np.diff(p, axis=0) / dt  # (N-1, d) slopes
@@ -70,6 +70,8 @@ def com_of_dcm(zmp, xi, x0, dt: float, omega: float) -> np.ndarray:
     On an interval (tau in [0, dt]) the DCM is ``p_k + m tau + m / omega + K exp(omega (tau - dt))``,
     so ``x(tau) = p_k + m tau + K / 2 exp(omega (tau - dt)) + C exp(-omega tau)``, with C from x_k.
     """
+    from scipy.signal import lfilter
+
     p = np.asarray(zmp, dtype=float)
     xi = np.asarray(xi, dtype=float)
     a = np.exp(-omega * dt)
@@ -111,6 +113,8 @@ def preview_gains(dt: float, height: float, g: float, n_preview: int, q: float =
     ``sum q (p - p_ref)^2 + r u^2``. Returns ``(A, B, C, K (3,), f (n_preview,))``:
     ``u_k = -K s_k + sum_j f_j p_ref[k + j]`` (j = 1 .. n_preview).
     """
+    from scipy.linalg import solve_discrete_are
+
     A = np.array([[1.0, dt, dt * dt / 2.0], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
     B = np.array([[dt**3 / 6.0], [dt * dt / 2.0], [dt]])
     C = np.array([[1.0, 0.0, -height / g]])
