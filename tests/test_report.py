@@ -21,7 +21,7 @@ from icubkin.report import render  # noqa: E402
 from icubkin.report import reproduce as R  # noqa: E402
 from icubkin.report.experiments import circle_controller as CC  # noqa: E402
 from icubkin.report.experiments import circle_ik as CI  # noqa: E402
-from icubkin.report.experiments import orientation, out_of_reach, reach, reach_claims, torso, tree  # noqa: E402
+from icubkin.report.experiments import gait, orientation, out_of_reach, reach, reach_claims, torso, tree  # noqa: E402
 from icubkin.report.experiments import sim_circle as S  # noqa: E402
 from icubkin.report.experiments.fk import fk_experiment  # noqa: E402
 from icubkin.report.progress import Progress  # noqa: E402
@@ -304,7 +304,9 @@ def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
     monkeypatch.setattr(sim, "import_mujoco", missing)  # what the report calls
     x = S.sim_circle(poses.seed_circle(C.arm(), n=4), np.zeros((4, C.arm().nq)))
     assert not x.available and "not installed" in x.reason
-    res = quick_results.replace(simulation=x)
+    g = gait.run(C.Settings.quick_settings(), quick_results, Progress(enabled=False))
+    assert not g.available and "not installed" in g.reason
+    res = quick_results.replace(simulation=x, gait=g)
     assert render.figure_names(res) == render.FIGURES
     page = render.write_report(res, tmp_path / "rep")
     p = _Refs()
@@ -314,6 +316,8 @@ def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
     sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
     assert "MuJoCo is not installed here" in sec and "icubkin[sim]" in sec
     assert "libegl1" in sec and "libosmesa6" in sec and "| " not in sec
+    gsec = _gait_section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
+    assert "Not run here" in gsec and "icubkin[sim,official]" in gsec and "| " not in gsec
 
 
 def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_results, tmp_path):
@@ -328,13 +332,36 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
     assert x.available and not x.images and "OpenGL" in x.render_reason
     assert x.run("dh").settle_error.max() < 1e-3 and x.from_dh("printed").min() > 0.01
     res = quick_results.replace(simulation=x)
-    assert render.figure_names(res) == render.FIGURES + ("sim_circle",)
+    assert [n for n in render.figure_names(res) if n not in gait.EXPERIMENT.figures] == [*render.FIGURES, "sim_circle"]
     render.write_report(res, tmp_path / "rep")
     sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
     assert "(figures/sim_circle.png)" in sec and "sim_frame" not in sec
     assert "No OpenGL backend rendered offscreen here" in sec and "libosmesa6" in sec
     assert sum(ln.startswith("| ") for ln in sec.splitlines()) == 3  # header + the two robots
     assert "> Finding:" in sec
+
+
+def _gait_section(md: str) -> str:
+    return md.split("## Gait stability", 1)[1].split("\n## ", 1)[0]
+
+
+def test_gait_section_reports_the_balance_run(quick_results, report_dir):
+    """The quick report runs the CI balance setting; its table and bullets quote that run's summary."""
+    _needs_mujoco()
+    x = quick_results.gait
+    assert x.available and x.setting == "short (CI)" and x.summary["passed"]
+    sec = _gait_section((report_dir / "report.md").read_text(encoding="utf-8"))
+    s = x.summary
+    assert (
+        f"| least ZMP margin inside the support polygon | {render.mm(s['min_zmp_margin_m'])} | at least 10 mm | met |"
+        in sec
+    )
+    assert f"| time on one foot | {s['single_support_s']:.2f} s | at least 2 s | met |" in sec
+    assert f"{s['reach_m'] * 100:.1f} cm ahead of the standing shoulders" in sec
+    assert "(figures/balance.png)" in sec and "> What it depends on" in sec
+    if os.environ.get("CI") or x.stills is not None:
+        assert x.stills is not None and x.stills.shape[2] == 3, x.render_reason
+        assert "(figures/balance_stills.png)" in sec
 
 
 def test_mm_formatting():

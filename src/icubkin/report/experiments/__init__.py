@@ -21,6 +21,7 @@ from . import (
     drawing,
     fk,
     future_work,
+    gait,
     orientation,
     out_of_reach,
     reach,
@@ -47,5 +48,6 @@ REGISTRY: tuple[Experiment, ...] = (
     torso.EXPERIMENT,  #   freeing the torso
     orientation.EXPERIMENT,  #   another hand orientation
     tree.EXPERIMENT,  #   tree IK, both hands
+    gait.EXPERIMENT,  # the seed's last line: gait stability, the official iCub balancing in MuJoCo
     timings.EXPERIMENT,  # run time and environment (no experiment)
 )
