@@ -236,3 +236,37 @@ def test_cli_export(mujoco, tmp_path, capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(["export-mjcf", "--frame", "moon", "-o", str(out)])
     assert exc.value.code == 2
+
+
+@pytest.mark.parametrize("source", ["dh-official-masses", "urdf"])
+def test_a_tree_with_inertias_is_exported_with_them(mujoco, source):
+    """The file carries the tree's own masses: MuJoCo's total mass and CoM equal the tree's (floating
+    base, 50 random configurations), and the header says so instead of flagging estimates."""
+    pytest.importorskip("icub_models")
+    if source == "urdf":
+        tree = icubkin.icub_urdf("iCubGazeboV2_5", floating_base=True)
+    else:
+        from icubkin.robots.icub.masses import with_official_masses
+
+        tree = with_official_masses(icubkin.icub("root", floating_base=True), "v2.5")
+    xml = mjcf.to_mjcf(tree) if source == "urdf" else mjcf.icub_mjcf(tree)
+    assert "ESTIMATES" not in xml and "the tree's own" in xml
+    m = mujoco.MjModel.from_xml_string(xml)
+    d = mujoco.MjData(m)
+    moving = [b for b in range(1, m.nbody) if m.body_mass[b] > 1e-5]
+    assert float(m.body_mass[moving].sum()) == pytest.approx(tree.mass, rel=1e-9)
+    root = m.body(mjcf.body_segments(tree)[0]).id
+    for q in _sample(tree, 50, 3):
+        d.qpos[:] = _qpos(tree, m, q)
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        np.testing.assert_allclose(d.subtree_com[root], tree.com(q), atol=1e-5)  # the floor masses: 1e-6 kg each
+    # the servos are tuned from the real inertias: the knee moves less than the hip pitch
+    gains = mjcf.servo_gains(tree)
+    hip, knee = ("r_hip_pitch", "r_knee") if source == "urdf" else ("r_hip_pitch", "r_knee")
+    assert gains[hip][0] > gains[knee][0] > 0
+
+
+def test_a_tree_without_inertias_keeps_the_flagged_estimates():
+    xml = mjcf.icub_mjcf(icubkin.icub("root"))
+    assert "ESTIMATES, not measured" in xml and "<inertial" not in xml and 'mass="' in xml

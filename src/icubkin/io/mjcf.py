@@ -19,15 +19,17 @@ Bodies and frames
     ``base_pitch`` have no body (see :func:`body_segments`, and
     :func:`icubkin.sim.qpos_from_q` for the coordinates).
 
-Geometry, masses, servos (estimates, flagged as such in the file)
+Geometry, masses, servos
     Capsules join each body's joint point to its frame origin and its frame
     origin to its children's joint points; a sphere marks every moving joint;
     a style adds named extras (the iCub's chest, pelvis, head, eyes, feet).
-    Geom masses are volume x density (the iCub's density is scaled so the robot
-    weighs 22 kg, its published weight); MuJoCo computes the inertias from the
-    geoms. Every joint has a position servo (``<position kp kv>``, Webots's
-    servo) tuned from an estimate of the inertia the joint moves at q = 0 so
-    that all servos have the same bandwidth and damping ratio.
+    A tree that carries inertias is exported with them (:mod:`.mjcf_inertia`);
+    otherwise geom masses are volume x density (the iCub's density is scaled so
+    the robot weighs 22 kg, its published weight), flagged as estimates in the
+    file, and MuJoCo computes the inertias from the geoms. Every joint has a
+    position servo (``<position kp kv>``, Webots's servo) tuned from an estimate
+    of the inertia the joint moves at q = 0 so that all servos have the same
+    bandwidth and damping ratio.
 """
 
 from __future__ import annotations
@@ -44,6 +46,8 @@ from .. import spatial
 from ..errors import ModelError
 from ..model.joint import JointType
 from ..model.tree import FLOATING_BASE_JOINTS, Tree
+from .mjcf_format import _apply, _camera, _num, _quat_wxyz, _unit, _vec
+from .mjcf_inertia import carries_inertia, inertial_attrs, joint_inertia
 
 __all__ = [
     "Geom",
@@ -100,30 +104,6 @@ class MjcfStyle:
     density: float = 1000.0
     total_mass: float | None = None
     min_link: float = 0.005
-
-
-# --- helpers ----------------------------------------------------------------------------------------
-def _num(x: float) -> str:
-    x = float(x)
-    return "0" if x == 0.0 else repr(x)
-
-
-def _vec(v) -> str:
-    return " ".join(_num(x) for x in np.ravel(v))
-
-
-def _quat_wxyz(R) -> np.ndarray:
-    x, y, z, w = spatial.to_quat(spatial.frame(np.asarray(R)))
-    return np.array([w, x, y, z])
-
-
-def _unit(v) -> np.ndarray:
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v)
-
-
-def _apply(T, p) -> np.ndarray:
-    return T[:3, :3] @ np.asarray(p, dtype=np.float64) + T[:3, 3]
 
 
 def body_segments(tree: Tree) -> tuple[str, ...]:
@@ -238,13 +218,15 @@ def servo_gains(
 ) -> dict[str, tuple[float, float, float]]:
     """``{joint: (inertia estimate, kp, kv)}`` of the position servos of :func:`to_mjcf`.
 
-    The inertia a joint moves at q = 0 is estimated from the geoms of its subtree
-    (point masses at their centres, plus 0.4 m r^2 for their own size) plus the
-    armature; ``kp = I w^2`` and ``kv = 2 zeta w I`` give every servo the natural
-    frequency ``w = bandwidth`` [rad/s] and the damping ratio ``zeta``.
+    The inertia a joint moves at q = 0 is its subtree's (the segments' inertias when the tree
+    carries them, :func:`.mjcf_inertia.joint_inertia`; else the geoms as point masses at their
+    centres, plus 0.4 m r^2 for their own size) plus the armature; ``kp = I w^2`` and
+    ``kv = 2 zeta w I`` give every servo the natural frequency ``w = bandwidth`` [rad/s] and the
+    damping ratio ``zeta``.
     """
     style = style or MjcfStyle()
     frames, parent, children, joint_point, geoms, _ = _layout(tree, style)
+    measured = carries_inertia(tree)
     out = {}
     for n in body_segments(tree):
         seg = tree.segment(n)
@@ -252,37 +234,23 @@ def servo_gains(
             continue
         P = frames[parent[n]]
         axis = P[:3, :3] @ np.asarray(seg.joint.axis)
-        stack, inertia = [n], armature
+        stack, inertia, subtree = [n], armature, []
         while stack:
             b = stack.pop()
             stack.extend(children[b])
-            for g in geoms[b]:
+            subtree.append(b)
+            for g in geoms[b] if not measured else ():
                 if seg.joint.type == JointType.REVOLUTE:
                     d = np.cross(g.centre - joint_point[n], axis)
                     inertia += g.mass * (float(d @ d) + 0.4 * g.extent**2)
                 else:
                     inertia += g.mass
+        if measured:
+            inertia += joint_inertia(tree, subtree, frames, joint_point[n], axis)
         w = float(bandwidth)
         kp, kv = float(f"{inertia * w * w:.4g}"), float(f"{2 * damping_ratio * w * inertia:.4g}")
         out[seg.joint.name] = (inertia, kp, kv)
     return out
-
-
-def _camera(parent_el, name, centre, half_height, depth, up, fwd, azimuth, elevation, fovy=45.0):
-    left = np.cross(up, fwd)
-    az, el = math.radians(azimuth), math.radians(elevation)
-    z_cam = _unit(math.cos(el) * (math.cos(az) * fwd + math.sin(az) * left) + math.sin(el) * up)
-    dist = 1.12 * half_height / math.tan(math.radians(fovy) / 2.0) + depth
-    x_cam = _unit(np.cross(up, z_cam))
-    y_cam = np.cross(z_cam, x_cam)
-    ET.SubElement(
-        parent_el,
-        "camera",
-        name=name,
-        pos=_vec(centre + dist * z_cam),
-        xyaxes=_vec(np.r_[x_cam, y_cam]),
-        fovy=_num(fovy),
-    )
 
 
 def to_mjcf(
@@ -331,15 +299,23 @@ def to_mjcf(
             + (comment + " " if comment else "")
         )
     )
+    measured = carries_inertia(tree)
+    masses = (
+        f" masses and inertias: the tree's own (total {tree.mass:.3f} kg), one <inertial> per body; "
+        if measured
+        else f" ESTIMATES, not measured: geom masses are volume x density ({density:.0f} kg/m^3, "
+        f"total {total:.2f} kg); inertias are computed by MuJoCo from those geoms as uniform solids; "
+    )
     root_el.append(
         ET.Comment(
-            f" ESTIMATES, not measured: geom masses are volume x density ({density:.0f} kg/m^3, total {total:.2f} kg); "
-            "inertias are computed by MuJoCo from those geoms as uniform solids; armature "
+            masses + "armature "
             f"{armature:g} (reflected motor inertia) on every joint; servo gains kp = I w^2, kv = 2 zeta w I from an "
             f"inertia estimate at q = 0 (w = {bandwidth:g} rad/s, zeta = {damping_ratio:g}). "
         )
     )
-    ET.SubElement(root_el, "compiler", angle="radian", autolimits="true", inertiafromgeom="true")
+    ET.SubElement(
+        root_el, "compiler", angle="radian", autolimits="true", inertiafromgeom="false" if measured else "true"
+    )
     ET.SubElement(
         root_el, "option", timestep=_num(timestep), integrator="implicitfast", gravity=_vec(-float(gravity) * up)
     )
@@ -446,7 +422,9 @@ def to_mjcf(
     def add_geoms(el, body):
         inv = spatial.inverse(frames[body])
         for g in geoms[body]:
-            attrs = {"type": g.kind, "size": _vec(g.size), "mass": f"{g.mass:.6g}"}
+            attrs = {"type": g.kind, "size": _vec(g.size)}
+            if not measured:
+                attrs["mass"] = f"{g.mass:.6g}"
             if g.material != "body":
                 attrs["material"] = g.material
             if g.kind == "capsule":
@@ -464,6 +442,8 @@ def to_mjcf(
         P = np.eye(4) if parent.get(n) is None else frames[parent[n]]
         B0 = spatial.inverse(P) @ frames[n]
         el = ET.SubElement(parent_el, "body", name=n, pos=_vec(B0[:3, 3]), quat=_vec(_quat_wxyz(B0[:3, :3])))
+        if measured and seg is not None:
+            ET.SubElement(el, "inertial", **inertial_attrs(seg.inertia))
         if tree.floating_base and n == tree.root:
             ET.SubElement(el, "freejoint", name=FREE_JOINT)
         elif seg is not None and seg.joint.is_moving:
