@@ -144,7 +144,7 @@ def violation(q, A, lower, upper) -> np.ndarray:
 def project(q, A, lower, upper, qmin, qmax, sweeps: int = 200, tol: float = 1e-12) -> tuple[np.ndarray, float]:
     """The nearest point to ``q`` (n,) of ``{lower <= A q <= upper} ∩ [qmin, qmax]`` (Dykstra's projections).
 
-    Returns ``(q projected, violation of the rows before)`` (0 when q was inside). A (c, n); bounds may be
+    Returns ``(q projected, the rows' violation at q clipped into the box)`` (0 when it was inside). A (c, n); bounds may be
     ``±inf``. The box is projected last, so the answer is always within ``[qmin, qmax]``.
     """
     q = np.clip(np.asarray(q, dtype=np.float64), qmin, qmax)
