@@ -76,7 +76,9 @@ def test_reaches_a_point_within_tolerance(arm):
     assert np.isfinite(log.reached_at) and log.reached_at < 1.5
     assert log.pos_error[-1] < 1e-4
     assert log.peak_joint_speed < 3.0
-    stopped = reach_pose(MinJerkCartesian(arm, q0, mode="position", T=0.5, frozen=TORSO), goal, 2.0, stop_at_target=True)
+    stopped = reach_pose(
+        MinJerkCartesian(arm, q0, mode="position", T=0.5, frozen=TORSO), goal, 2.0, stop_at_target=True
+    )
     assert stopped.in_target[-1] and len(stopped.t) < len(log.t) and stopped.error[-1] < TOLERANCE
 
 

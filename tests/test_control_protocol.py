@@ -32,12 +32,21 @@ def _dh(a, alpha, d, theta):
 def _kdlctrl_fk(q7):
     """kdlCtrl/src/main.cpp's rightArmChain (KDL Frame::DH(a, alpha, d, theta)), torso segments fixed."""
     T = np.array([[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1.0]])
-    for r in ((0.032, np.pi / 2, 0.0, 0.0), (0.0, np.pi / 2, -0.0055, -np.pi / 2),
-              (-0.0233647, np.pi / 2, -0.1433, -105 / 180 * np.pi)):
+    for r in (
+        (0.032, np.pi / 2, 0.0, 0.0),
+        (0.0, np.pi / 2, -0.0055, -np.pi / 2),
+        (-0.0233647, np.pi / 2, -0.1433, -105 / 180 * np.pi),
+    ):
         T = T @ _dh(*r)
-    rows = ((0.0, np.pi / 2, -0.10774, -np.pi / 2), (0.0, -np.pi / 2, 0.0, -np.pi / 2),
-            (-0.015, -np.pi / 2, -0.15228, -105 / 180 * np.pi), (0.015, np.pi / 2, 0.0, 0.0),
-            (0.0, np.pi / 2, -0.1373, -np.pi / 2), (0.0, np.pi / 2, 0.0, np.pi / 2), (0.0625, 0.0, 0.016, np.pi))
+    rows = (
+        (0.0, np.pi / 2, -0.10774, -np.pi / 2),
+        (0.0, -np.pi / 2, 0.0, -np.pi / 2),
+        (-0.015, -np.pi / 2, -0.15228, -105 / 180 * np.pi),
+        (0.015, np.pi / 2, 0.0, 0.0),
+        (0.0, np.pi / 2, -0.1373, -np.pi / 2),
+        (0.0, np.pi / 2, 0.0, np.pi / 2),
+        (0.0625, 0.0, 0.016, np.pi),
+    )
     for qi, (a, al, d, th) in zip(q7, rows):
         T = T @ _dh(a, al, d, th + qi)
     return T

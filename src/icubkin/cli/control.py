@@ -83,10 +83,20 @@ def _control(args) -> int:
 
         plant = Simulation(icub(version="v2"))
     controllers = pattacini.CONTROLLERS if args.controller == "both" else (args.controller,)
-    runs, summaries, files = [], {}, {}
+    runs: list = []
+    summaries: dict[str, dict] = {}
+    files: dict[str, Path] = {}
     for c in controllers:
         run = pattacini.run_protocol(
-            chain, targets, c, mode=args.pose, frozen=frozen, period=args.period, T=args.T, gamma=args.gamma, plant=plant
+            chain,
+            targets,
+            c,
+            mode=args.pose,
+            frozen=frozen,
+            period=args.period,
+            T=args.T,
+            gamma=args.gamma,
+            plant=plant,
         )
         s = summarise(run, vl)
         s["goals"] = goals(s)

@@ -144,8 +144,8 @@ def violation(q, A, lower, upper) -> np.ndarray:
 def project(q, A, lower, upper, qmin, qmax, sweeps: int = 200, tol: float = 1e-12) -> tuple[np.ndarray, float]:
     """The nearest point to ``q`` (n,) of ``{lower <= A q <= upper} ∩ [qmin, qmax]`` (Dykstra's projections).
 
-    Returns ``(q projected, the rows' violation at q clipped into the box)`` (0 when it was inside). A (c, n); bounds may be
-    ``±inf``. The box is projected last, so the answer is always within ``[qmin, qmax]``.
+    Returns ``(q projected, the rows' violation at q clipped into the box)`` (0 when it was inside).
+    A (c, n); bounds may be ``±inf``. The box is projected last: the answer is always within ``[qmin, qmax]``.
     """
     q = np.clip(np.asarray(q, dtype=np.float64), qmin, qmax)
     if len(A) == 0:
@@ -161,7 +161,9 @@ def project(q, A, lower, upper, qmin, qmax, sweeps: int = 200, tol: float = 1e-1
         for i in range(len(A)):
             q = q + t[i] * A[i]
             vi = A[i] @ q
-            shift = (vi - upper[i]) / norms[i] if vi > upper[i] else ((vi - lower[i]) / norms[i] if vi < lower[i] else 0.0)
+            shift = (
+                (vi - upper[i]) / norms[i] if vi > upper[i] else ((vi - lower[i]) / norms[i] if vi < lower[i] else 0.0)
+            )
             q = q - shift * A[i]
             t[i] = shift
         y = q + pb

@@ -33,12 +33,13 @@ from __future__ import annotations
 
 from collections.abc import Collection
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
 from .. import options, spatial
 from ..errors import ModelError
-from .cartesian import PERIOD, TRAJ_TIME, ControlMode, MinJerkCartesian, constraint_rows, violation
+from .cartesian import GAMMA, PERIOD, TRAJ_TIME, ControlMode, MinJerkCartesian, constraint_rows, violation
 from .resolved_rate import ControllerParams, reach
 
 __all__ = [
@@ -58,14 +59,14 @@ __all__ = [
 CONTROLLERS = ("minjerk", "resolved-rate")
 
 #: conf/P2P.txt and conf/txP2P.ini: the two poses (position [m], axis, angle [rad]) and the timing.
-P2P = {
+P2P: dict[str, Any] = {
     "A": ((-0.232, 0.258, 0.021), (-0.1477, -0.7912, 0.5933), 3.0637),
     "B": ((-0.264, 0.032, 0.034), (-0.112, 0.9935, 0.01514), 3.1355),
     "exec_time_s": 180.0,
     "moves": 20,
 }
 #: conf/txLemniscate.ini, conf/lemniscate.txt, conf/genLemniscate.m.
-LEMNISCATE = {
+LEMNISCATE: dict[str, Any] = {
     "centre": (-0.25, 0.15, 0.09),
     "scale": 0.13,
     "points": 100,
@@ -85,7 +86,7 @@ def axis_angle_matrix(axis, angle: float) -> np.ndarray:
     return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * (K @ K)
 
 
-def _arc(u: np.ndarray) -> np.ndarray:
+def _arc(u: float | np.ndarray) -> np.ndarray:
     """Arc length of the unit lemniscate from its centre, ``theta = u - pi/4``, u in [0, pi/4].
 
     ``s(u) = int_0^u dv / sqrt(sin 2v)``; with ``v = phi^2`` the integrand ``2 phi / sqrt(sin 2 phi^2)``
@@ -170,8 +171,13 @@ def lemniscate_targets(loops: float = LEMNISCATE["loops"], settle: float = 3.0 *
     times = np.arange(len(seq)) * dt
     poses = spatial.frame(np.broadcast_to(R, (len(seq), 3, 3)), seq)
     return Targets(
-        "lemniscate", times, poses, pts, float(times[-1] + options.non_negative(settle, "settle")),
-        spatial.frame(R, pts[0]), closed=True,
+        "lemniscate",
+        times,
+        poses,
+        pts,
+        float(times[-1] + options.non_negative(settle, "settle")),
+        spatial.frame(R, pts[0]),
+        closed=True,
     )
 
 
@@ -185,16 +191,26 @@ class ResolvedRateStepper:
     keeps converging; the seed's 0.1 would stop 10 cm away).
     """
 
-    def __init__(self, chain, q0, *, mode=ControlMode.FULL, period: float = PERIOD, frozen: Collection[str] = (),
-                 tolerance: float = 1e-4, params: ControllerParams | None = None):
+    def __init__(
+        self,
+        chain,
+        q0,
+        *,
+        mode=ControlMode.FULL,
+        period: float = PERIOD,
+        frozen: Collection[str] = (),
+        tolerance: float = 1e-4,
+        params: ControllerParams | None = None,
+    ):
         self.chain = chain
         self.mode = options.choice(ControlMode, mode, "control mode")
         self.period = options.positive(period, "period")
         jw = tuple(0.0 if n in set(frozen) else 1.0 for n in chain.joint_names)
         tw = (1.0, 1.0, 1.0, 0.0, 0.0, 0.0) if self.mode is ControlMode.POSITION else None
         base = ControllerParams() if params is None else params
-        self.params = replace(base, time_step=self.period, tolerance=tolerance, joint_weights=jw, task_weights=tw,
-                              max_steps=1)
+        self.params = replace(
+            base, time_step=self.period, tolerance=tolerance, joint_weights=jw, task_weights=tw, max_steps=1
+        )
         self.q = np.asarray(q0, dtype=np.float64).copy()
         self.goal = chain.fk(self.q)
         self.qdot = np.zeros_like(self.q)
@@ -277,16 +293,19 @@ def run_protocol(
     period = options.positive(period, "period")
     q0 = _start_q(chain, targets, m, frozen, constraints)
     names = tuple(chain.joint_names)
+    ctrl: MinJerkCartesian | ResolvedRateStepper
     if controller == "minjerk":
-        kw = {} if gamma is None else {"gamma": gamma}
-        ctrl = MinJerkCartesian(chain, q0, mode=m, T=T, period=period, frozen=frozen, constraints=constraints, **kw)
+        g = GAMMA if gamma is None else gamma
+        ctrl = MinJerkCartesian(chain, q0, mode=m, T=T, period=period, frozen=frozen, constraints=constraints, gamma=g)
     else:
         ctrl = ResolvedRateStepper(chain, q0, mode=m, period=period, frozen=frozen)
     sub = 1
     if plant is not None:
         sub = int(round(period / plant.timestep))
         if sub < 1 or abs(sub * plant.timestep - period) > 1e-9:
-            raise ModelError(f"the period {period} s must be a multiple of the simulation's timestep {plant.timestep} s")
+            raise ModelError(
+                f"the period {period} s must be a multiple of the simulation's timestep {plant.timestep} s"
+            )
         tree = plant.tree
         plant.reset(tree.embed(q0, names, q=tree.clip(tree.neutral())))
     tip = chain.tip_name
