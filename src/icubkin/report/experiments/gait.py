@@ -11,7 +11,9 @@ drawn. World frame of the floating-base tree (z up, floor z = 0, the robot faces
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -99,7 +101,7 @@ def drawn(res: Results) -> tuple[str, ...]:
 
 
 def _goal_rows(s: dict) -> list[list[str]]:
-    words = {
+    words: dict[str, tuple[str, Callable[[Any], str], str]] = {
         "fell": ("fell", lambda v: "no" if v is False else "**yes**", "no"),
         "min_zmp_margin_m": ("least ZMP margin inside the support polygon", mm, "at least 10 mm"),
         "single_support_s": ("time on one foot", lambda v: f"{v:.2f} s", "at least 2 s"),
