@@ -7,12 +7,14 @@ goals and that its numbers agree with its own log.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco")
+if importlib.util.find_spec("mujoco") is None:  # never importorskip: MuJoCo must be imported by icubkin,
+    pytest.skip("MuJoCo is not installed", allow_module_level=True)  # after it has chosen the GL backend
 pytest.importorskip("icub_models")
 
 from icubkin.cli.main import main  # noqa: E402

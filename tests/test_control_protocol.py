@@ -1,6 +1,8 @@
 """Pattacini's protocol (issue 14, section 3): the targets against pattacini/iros2010 conf/, the frame
 against the repository's kdlCtrl chain, and short runs of both controllers with their numbers."""
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -131,7 +133,8 @@ def test_lemniscate_short_run():
 
 
 def test_mujoco_run():
-    pytest.importorskip("mujoco")
+    if importlib.util.find_spec("mujoco") is None:  # not importorskip: icubkin imports MuJoCo after choosing GL
+        pytest.skip("MuJoCo is not installed")
     from icubkin.sim import Simulation
 
     chain = icubkin.icub(version="v2").chain("r_hand")

@@ -8,6 +8,8 @@ import contextlib
 import importlib.util
 import json
 import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -294,3 +296,30 @@ def test_gif_of_a_run_plays(rendering, tmp_path, simulation):
     assert 8 <= len(played) <= len(frames) and total_ms == 100 * len(frames)
     diffs = [np.abs(played[i].astype(int) - played[0]).mean() for i in range(1, len(played))]
     assert max(diffs) > 0.5  # the arm moves
+
+
+def test_mujoco_imported_first_without_a_display_renders_nothing_and_says_why():
+    """Someone imported mujoco before icubkin (MUJOCO_GL unset, no display): MuJoCo took GLFW, which
+    cannot work here; icubkin records ``disable`` and raises its own error instead of letting GLFW
+    abort the process."""
+    if importlib.util.find_spec("mujoco") is None:
+        pytest.skip("MuJoCo is not installed")
+    code = (
+        "import mujoco\n"
+        "import icubkin\n"
+        "from icubkin import sim\n"
+        "print(sim.gl_backend())\n"
+        "s = sim.Simulation(icubkin.icub())\n"
+        "try:\n"
+        "    s.render()\n"
+        "except sim.RenderingUnavailable as e:\n"
+        "    print('refused:', e)\n"
+    )
+    env = {
+        k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY")
+    }
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    lines = r.stdout.strip().splitlines()
+    assert lines[0] == "disable"
+    assert lines[1].startswith("refused:") and "imported before icubkin" in lines[1] and "MUJOCO_GL=egl" in lines[1]

@@ -11,10 +11,11 @@ import os
 from pathlib import Path
 
 from ..errors import IcubkinError
-from .common import add_command, add_frame
+from .common import add_command, add_frame, add_json
 
 EXAMPLES = [
     "sim circle --out out/circle",
+    "sim gaze --out out/gaze",
     "sim circle --out out/webots --model printed --frame webots",
     "sim circle --out out/sag --no-gravity-compensation --no-render",
 ]
@@ -100,6 +101,47 @@ def _circle(args) -> int:
     return 0
 
 
+def _gaze(args) -> int:
+    from .. import sim
+    from ..sim import gaze_sim
+    from ..sim.render import save_gif
+
+    if args.duration <= 0 or args.hold < 0.5:
+        raise IcubkinError(f"--duration must be positive and --hold at least 0.5 s, got {args.duration}, {args.hold}")
+    if sim.gl_backend() == "disable":  # the eyes' images are the point of the run
+        raise _no_rendering(sim)
+    out = Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    run = gaze_sim.run_gaze(duration=args.duration, hold=args.hold)
+    s = run.summary()
+    try:
+        gaze_sim.save_log(run, out / "gaze_log.npz")
+        gaze_sim.plot_gaze(run, s).savefig(out / "gaze_plot.png", dpi=110)
+        save_gif(run.frames, out / "gaze.gif", fps=20.0)
+        s["files"] = {
+            k: str(out / f) for k, f in (("log", "gaze_log.npz"), ("plot", "gaze_plot.png"), ("eyes", "gaze.gif"))
+        }
+        (out / "summary.json").write_text(json.dumps(s, indent=2) + "\n")
+    except OSError as exc:
+        raise IcubkinError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    if args.json:
+        print(json.dumps(s, indent=2))
+    else:
+        L, R = s["eyes"]["left"], s["eyes"]["right"]
+        print(
+            f"gaze: the ball {'stayed in both views' if s['goals']['ball_in_view'] else 'LEFT a view'}; while it moved "
+            f"{L['median_offset_px']:.1f} / {R['median_offset_px']:.1f} px from the centre (median, left / right), "
+            f"still {L['final_offset_px']:.1f} / {R['final_offset_px']:.1f} px; images vs gaze.project within "
+            f"{max(L['max_seen_vs_projected_px'], R['max_seen_vs_projected_px']):.1f} px; "
+            + ("all goals met" if s["passed"] else "MISSED: " + ", ".join(k for k, v in s["goals"].items() if not v))
+            + f"; files in {out}/"
+        )
+    return 0 if s["passed"] else 1
+
+
 def register(subparsers) -> None:
     """Add ``sim`` (and its ``circle``) to the ``icubkin`` parser's subparsers."""
     s = add_command(subparsers, "sim", "simulate the iCub in MuJoCo (pip install icubkin[sim])", EXAMPLES)
@@ -125,3 +167,14 @@ def register(subparsers) -> None:
     c.add_argument("--no-render", action="store_true", help="skip the PNG frame and the GIF (no OpenGL needed)")
     c.add_argument("--fps", type=float, default=12.0, help="animation frames per second")
     c.set_defaults(func=_circle)
+    g = add_command(
+        ssub,
+        "gaze",
+        "cameras in the eyes: iKinGazeCtrl tracks a ball, each eye's image measured (needs OpenGL)",
+        EXAMPLES,
+    )
+    g.add_argument("--out", required=True, help="output folder")
+    g.add_argument("--duration", type=float, default=8.0, help="how long the ball moves [s]")
+    g.add_argument("--hold", type=float, default=1.5, help="then how long it stays still [s]")
+    add_json(g)
+    g.set_defaults(func=_gaze)

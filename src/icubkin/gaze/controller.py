@@ -77,7 +77,8 @@ class GazeLog:
 
 
 class GazeController:
-    """The gaze controller's state; :meth:`look` sets a target, :meth:`step` advances one period.
+    """The gaze controller's state; :meth:`look` sets a target (:meth:`track` streams a moving one),
+    :meth:`step` advances one period.
 
     Args:
         robot: the Tree of ``icubkin.icub(version=...)`` or the CoupledTree of ``build_ikin``.
@@ -152,15 +153,25 @@ class GazeController:
     # --- commands ------------------------------------------------------------------------------
     def look(self, point) -> None:
         """A new target (3,) [m, root frame]: solve the neck's goal and start a saccade if it is far."""
+        self._retarget(point, onset=True)
+
+    def track(self, point) -> None:
+        """A moved target (3,) [m, root frame], e.g. a ball streamed every period: as :meth:`look`, but
+        the neck's and eyes' velocity controllers keep their state (a reset every period would restart
+        them from rest each time and the gaze would lag far behind a moving target)."""
+        self._retarget(point, onset=self.target is None)
+
+    def _retarget(self, point, onset: bool) -> None:
         h = self.head
         x = np.asarray(point, dtype=np.float64).reshape(3)
         self.target = x
         self.neck_goal = neck_pointing(self.robot, x, self.q)[h.neck]
         self.done = False
-        self._onset = self.t
-        self._neck_ctrl.reset()
-        self._eyes_ctrl.reset()
-        self.events.append((self.t, "motion-onset"))
+        if onset:
+            self._onset = self.t
+            self._neck_ctrl.reset()
+            self._eyes_ctrl.reset()
+            self.events.append((self.t, "motion-onset"))
         T = h.head_frame(self.q)
         f = T[:3, :3].T @ (x - T[:3, 3])
         angle = float(np.arccos(np.clip(f[2] / max(np.linalg.norm(f), 1e-12), -1.0, 1.0)))

@@ -9,6 +9,9 @@ its platform at the same time, so the backend is chosen before that import:
    works is written into ``os.environ`` (so child processes inherit it).
 3. None works: simulation still runs (``MUJOCO_GL=disable``); rendering raises
    :class:`RenderingUnavailable` with what each candidate said and what to install.
+4. MuJoCo already imported by someone else, ``MUJOCO_GL`` unset and no display: MuJoCo took GLFW,
+   which cannot render here (and can abort the process if tried); icubkin records ``disable`` and
+   says why.
 
 On Debian 12 the packages are ``libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0``
 for EGL (Mesa's software rasterizer, llvmpipe, renders without a GPU or display)
@@ -144,6 +147,14 @@ def import_mujoco():
     if "mujoco" in sys.modules:
         if _state.backend is None:
             _state.backend = os.environ.get("MUJOCO_GL", "glfw").strip().lower() or "glfw"
+            if _state.backend == "glfw" and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+                # imported before icubkin chose: MuJoCo took GLFW, which cannot work without a display,
+                # and MuJoCo's GLFW path can abort the process; icubkin then renders nothing
+                _state.backend = "disable"
+                _state.tried["glfw"] = (
+                    "mujoco was imported before icubkin with MUJOCO_GL unset and no display; "
+                    "set MUJOCO_GL=egl (or osmesa) before importing mujoco"
+                )
         return sys.modules["mujoco"]
     choose_gl_backend()
     try:
