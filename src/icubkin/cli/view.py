@@ -23,15 +23,29 @@ def _view(args) -> int:
             "can see and move the viewer (no authentication)",
             file=sys.stderr,
         )
+    from ..errors import IcubkinError
+
     if args.model is not None:
+        if args.gaze:
+            raise IcubkinError("--gaze works on the DH models with eyes (--version v1, v2 or v2.5), not with --model")
         return _view_official(args, loopback)
     if args.whole_body:
-        from ..errors import IcubkinError
-
         raise IcubkinError("--whole-body needs --model (an icub-models robot, e.g. iCubGazeboV2_5)")
+    if args.gaze and args.version == "2008":
+        raise IcubkinError(
+            "--gaze needs a model with iKin's eye chains: --version v1, v2 or v2.5 (the 2008 model has none)"
+        )
     from ..viz.viewer import Viewer
 
     viewer = Viewer(version=args.version, host=args.host, port=args.port)
+    if args.gaze:
+        from ..viz.gaze_ball import GazeBall
+
+        try:
+            GazeBall(viewer)
+        except BaseException:
+            viewer.close()
+            raise
     if args.map is not None:
         try:
             points = show_map(viewer, args.map, args.version).points
@@ -113,6 +127,7 @@ def register(subparsers) -> None:
             "view --map rmap",
             "view --model iCubGazeboV2_5",
             "view --model iCubGazeboV2_5 --whole-body",
+            "view --version v2 --gaze",
         ],
     )
     v.add_argument("--version", default="2008", choices=VERSIONS, help="model (default 2008)")
@@ -134,4 +149,5 @@ def register(subparsers) -> None:
         action="store_true",
         help="with --model: drag the hands, feet and CoM with the whole-body IK (the feet stay, the CoM inside)",
     )
+    v.add_argument("--gaze", action="store_true", help="a draggable ball the iCub looks at (with --version v1/v2/v2.5)")
     v.set_defaults(func=_view)
