@@ -10,10 +10,9 @@ from __future__ import annotations
 
 import json
 import time
-from pathlib import Path
 
 from ..errors import IcubkinError
-from .common import add_command, add_json
+from .common import add_command, add_json, out_dir
 
 EXAMPLES = [
     "balance --out out/balance",
@@ -28,11 +27,7 @@ def _balance(args) -> int:
 
     if not args.no_render and sim.gl_backend() == "disable":  # fail before the run, not after it
         raise sim.rendering_error()
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    out = out_dir(args.out)
     settings = balance.short_settings() if args.short else balance.BalanceSettings()
     official = sim.OfficialSim(settings.model)
     t0 = time.perf_counter()

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
@@ -68,6 +69,16 @@ def add_frame(p: argparse.ArgumentParser, what: str = "the base frame of the mod
         choices=FRAMES,
         help=f"{what}: root (x backward, y right, z up; default), seed (Appendix A), webots",
     )
+
+
+def out_dir(path) -> Path:
+    """The output folder ``path``, created (parents too); an :class:`IcubkinError` naming it when it cannot be."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    return out
 
 
 def add_json(p: argparse.ArgumentParser) -> None:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import IcubkinError
-from .common import TORSO_MODES, add_command, add_json
+from .common import TORSO_MODES, add_command, add_json, out_dir
 
 EXAMPLES = [
     "control p2p --controller minjerk --out out/p2p --json",
@@ -68,11 +68,7 @@ def _control(args) -> int:
         raise IcubkinError(f"--loops must be positive, got {args.loops}")
     if not args.T > 0 or not args.period > 0:
         raise IcubkinError("--T and --period must be positive")
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    out = out_dir(args.out)
     chain = icub(version="v2").chain("r_hand")
     frozen = TORSO_JOINTS if args.torso == "frozen" else ()
     vl = velocity_limits(chain.joint_names)

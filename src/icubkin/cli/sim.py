@@ -11,7 +11,7 @@ import os
 from pathlib import Path
 
 from ..errors import IcubkinError
-from .common import add_command, add_frame, add_json
+from .common import add_command, add_frame, add_json, out_dir
 
 EXAMPLES = [
     "sim circle --out out/circle",
@@ -46,11 +46,7 @@ def _circle(args) -> int:
         raise IcubkinError(f"--radius must be in (0, 0.3) m, got {args.radius}")
     if not args.no_render and sim.gl_backend() == "disable":  # fail before the run, not after it
         raise _no_rendering(sim)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    out = out_dir(args.out)
     tree = None if args.model == "dh" else webots_tree(args.model, args.frame)
     poses = sim.default_circle(args.frame, args.tip, args.radius, args.points)
     gravity = not args.no_gravity
@@ -110,11 +106,7 @@ def _gaze(args) -> int:
         raise IcubkinError(f"--duration must be positive and --hold at least 0.5 s, got {args.duration}, {args.hold}")
     if sim.gl_backend() == "disable":  # the eyes' images are the point of the run
         raise _no_rendering(sim)
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    out = out_dir(args.out)
     run = gaze_sim.run_gaze(duration=args.duration, hold=args.hold)
     s = run.summary()
     try:
