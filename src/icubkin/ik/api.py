@@ -42,9 +42,10 @@ import numpy as np
 
 from .. import options
 from ..errors import ArgumentTypeError, ModelError, ShapeError, UnknownNameError
-from ..kinematics import Data, jacobian
+from ..kinematics import Data
 from ..model.compiled import ModelKind
 from .result import IKResult
+from .velocity import VelocityMethod, ik_velocity
 from .views import as_model
 from .weights import joint_weight_vector, task_weight_vector
 
@@ -58,14 +59,6 @@ class IKMethod(str, Enum):
     NR = "nr"  # KDL's ChainIkSolverPos_NR, reproduced
     NR_JL = "nr_jl"  # KDL's ChainIkSolverPos_NR_JL (and TreeIkSolverPos_NR_JL for several tips)
     LMA = "lma"  # KDL's ChainIkSolverPos_LMA, reproduced
-
-
-class VelocityMethod(str, Enum):
-    """Inverse velocity kinematics methods (:mod:`icubkin.ik.velocity` documents each formula)."""
-
-    PINV = "pinv"  # KDL's ChainIkSolverVel_pinv (with q_preferred: pinv_nso)
-    WDLS = "wdls"  # KDL 1.5's ChainIkSolverVel_wdls, exactly
-    DLS = "dls"  # the seed's damped least squares, always damped
 
 
 _UNSET: Any = object()
@@ -300,52 +293,3 @@ def _refuse_frozen(model, tips, poses, q0, tol_p: float, tol_r: float) -> None:
             raise ModelError(
                 f"the joint weights are all zero: no joint may move, and the target of {t!r} is not met at q0"
             )
-
-
-def ik_velocity(
-    model,
-    q,
-    twist,
-    *,
-    lam: float = 0.0,
-    joint_weights=None,
-    task_weights=None,
-    method: VelocityMethod | str = VelocityMethod.WDLS,
-    tip: str | None = None,
-    q_preferred=None,
-    null_weights=None,
-    null_gain: float = 1.0,
-    eps: float = 1e-5,
-    return_info: bool = False,
-):
-    """Joint velocities (..., nq) [rad/s] that give ``tip`` the twist (..., 6) at ``q`` (..., nq).
-
-    The twist (vx, vy, vz, wx, wy, wz) [m/s, rad/s] is in the model's base frame with the tip as
-    reference point (the rows of :func:`icubkin.kinematics.jacobian`); ``tip`` defaults to a chain's
-    tip. KDL's ``ChainIkSolverVel_*::CartToJnt(q, v, qdot)``: the Jacobian is taken at ``q`` and
-    handed to :func:`icubkin.ik.velocity.solve_velocity`, which documents the methods and options.
-    ``joint_weights`` may be ``{joint name: w}`` (see :mod:`icubkin.ik.weights`).
-    """
-    from .velocity import solve_velocity
-
-    model = as_model(model)
-    m = options.choice(VelocityMethod, method, "velocity IK method")
-    if isinstance(joint_weights, Mapping):
-        joint_weights = joint_weight_vector(joint_weights, model.joint_names)
-    if isinstance(task_weights, str):
-        task_weights = task_weight_vector(task_weights)
-    J = jacobian(model, q, tip)  # checks q
-    return solve_velocity(
-        J,
-        twist,
-        lam=lam,
-        joint_weights=joint_weights,
-        task_weights=task_weights,
-        method=m.value,
-        q=q,
-        q_preferred=q_preferred,
-        null_weights=null_weights,
-        null_gain=null_gain,
-        eps=eps,
-        return_info=return_info,
-    )

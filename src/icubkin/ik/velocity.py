@@ -78,22 +78,53 @@ is used and ``Wq`` keeps frozen joints frozen.
 Nothing here returns NaN: inputs are validated (shapes, finiteness, weights
 non-negative, weight matrices symmetric positive semi-definite) and the
 divisions are guarded.
+
+Where it runs: every method, one configuration or a batch, is one compiled call
+(:mod:`icubkin.kernels.velocity`; the Jacobian is computed in the same call by
+:func:`ik_velocity`), with a hand-written Jacobi SVD (:mod:`icubkin.kernels._svd`
+says why); numpy's SVD version is kept as the tests' oracle
+(:func:`icubkin.kernels.reference.solve_velocity`). The call from Python is kept
+thin: a C-contiguous float64 ``q`` (n,) and ``twist`` (6,) with the default
+weights and float options go straight to the kernel, which checks finiteness
+itself; any other input takes the general path, which validates everything
+first, with the same messages.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from enum import Enum
 
 import numpy as np
 
+from .. import options
 from ..errors import ModelError, NonFiniteError, ShapeError
+from ..kernels import velocity as kv
+from ..kernels.threads import launch
+from ..kinematics.direct import Direct
+from ..kinematics.inputs import non_finite_error, shape_error
+from ..model.compiled import Model
 from ..options import real_array
+from .views import as_model
+from .weights import joint_weight_vector, task_weight_vector
 
-__all__ = ["METHODS", "VelocityInfo", "solve_velocity", "ik_velocity", "weight_matrix"]
+__all__ = ["METHODS", "VelocityMethod", "VelocityInfo", "solve_velocity", "ik_velocity", "weight_matrix"]
 
 METHODS = ("pinv", "wdls", "dls")
-_NULL_A_MIN = 1e-9  # KDL's pinv_nso: no null-space term when A <= 1e-9
+
+
+class VelocityMethod(str, Enum):
+    """Inverse velocity kinematics methods (the module documents each formula)."""
+
+    PINV = "pinv"  # KDL's ChainIkSolverVel_pinv (with q_preferred: pinv_nso)
+    WDLS = "wdls"  # KDL 1.5's ChainIkSolverVel_wdls, exactly
+    DLS = "dls"  # the seed's damped least squares, always damped
+
+
+_CODE = {"pinv": kv.PINV, "wdls": kv.WDLS, "dls": kv.DLS}
+_CODE.update({m: _CODE[m.value] for m in VelocityMethod})  # a str Enum member hashes by its name, not its value
 
 
 @dataclass(frozen=True)
@@ -119,7 +150,7 @@ class VelocityInfo:
     singular: np.ndarray
 
 
-# --- validation -------------------------------------------------------------------------------
+# --- validation (the general path) ---------------------------------------------------------------
 def _finite(a: np.ndarray, what: str) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise NonFiniteError(f"{what} holds NaN or infinity")
@@ -127,6 +158,8 @@ def _finite(a: np.ndarray, what: str) -> np.ndarray:
 
 
 def _scalar(x, what: str, positive: bool = False) -> float:
+    if x.__class__ is float and (0.0 < x if positive else 0.0 <= x) and x < math.inf:  # the usual case, cheaply
+        return x
     try:
         v = float(real_array(x, what))
     except TypeError:
@@ -149,6 +182,14 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
     """
     if w is None:
         return np.eye(size)
+    W, mode = _weight(w, size, what)
+    return np.diag(W) if mode == kv.DIAGONAL else W.reshape(size, size)
+
+
+def _weight(w, size: int, what: str) -> tuple[np.ndarray, int]:
+    """(flat C-contiguous array, kernel mode) of a weight; see :func:`weight_matrix`."""
+    if w is None:
+        return _EMPTY, kv.IDENTITY
     if isinstance(w, Mapping):
         raise ModelError(
             f"{what} as {{joint name: weight}} needs the joint names: pass a model to "
@@ -159,7 +200,7 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
         _finite(W, what)
         if np.any(W < 0):
             raise ModelError(f"{what} must be non-negative, got {W.tolist()}")
-        return np.diag(W)
+        return np.ascontiguousarray(W), kv.DIAGONAL
     if W.shape != (size, size):
         raise ShapeError(f"{what} must have shape ({size},) or ({size}, {size}), got {W.shape}")
     _finite(W, what)
@@ -168,7 +209,7 @@ def weight_matrix(w, size: int, what: str) -> np.ndarray:
         raise ModelError(f"{what} must be symmetric")
     if scale > 0 and np.linalg.eigvalsh(W).min() < -1e-12 * scale:
         raise ModelError(f"{what} must be positive semi-definite (it has a negative eigenvalue)")
-    return W
+    return np.ascontiguousarray(W).ravel(), kv.FULL
 
 
 def _null_vector(v, n: int, what: str, nonneg: bool = False) -> np.ndarray:
@@ -181,7 +222,152 @@ def _null_vector(v, n: int, what: str, nonneg: bool = False) -> np.ndarray:
     return a
 
 
+def _method(method) -> int:
+    try:
+        return _CODE[method]
+    except (KeyError, TypeError):
+        return _CODE[options.choice(VelocityMethod, method, "velocity IK method")]
+
+
+_EMPTY = np.empty(0)  # an argument the kernels do not read (never written)
+_F64 = np.dtype(np.float64)
+_C8 = (8,)
+_SIX = (6,)
+_one = Direct(kv.ik_velocity_one)
+_solve_one = Direct(kv.solve_one)
+
+
+def _owned(a: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """``a`` as a C-contiguous, writeable float64 array of ``shape`` (numba compiles read-only arrays apart)."""
+    a = np.ascontiguousarray(np.broadcast_to(a, shape))
+    return a if a.flags.writeable else a.copy()
+
+
+def _rows(a: np.ndarray, batch: tuple[int, ...], width: int) -> np.ndarray:
+    """``a`` (..., width) as the kernels' (B, width) rows, or (1, width) when it is one row for the whole batch."""
+    if a.ndim == 1:
+        return _owned(a, (1, width))
+    return _owned(a, batch + (width,)).reshape(-1, width)
+
+
 # --- the solver ---------------------------------------------------------------------------------
+def _solve(
+    path, q, J, twist, lam, joint_weights, task_weights, code, q_preferred, null_weights, null_gain, eps, return_info
+):
+    """The general path: validate, broadcast, call the kernel once; ``path`` (a model's path) or ``J`` is given."""
+    if path is not None:
+        names = path.joint_names
+        n = path.nq
+        q = real_array(q, "q")
+        if q.ndim == 0 or q.shape[-1] != n:
+            raise shape_error(q, names)
+        if not np.all(np.isfinite(q)):
+            raise non_finite_error(q, names)
+        batch = q.shape[:-1]
+    else:
+        J = real_array(J, "J")
+        if J.ndim < 2 or J.shape[-2] != 6:
+            raise ShapeError(f"J must have shape (..., 6, n), got {J.shape}")
+        n = J.shape[-1]
+        _finite(J, "J")
+        batch = J.shape[:-2]
+    v = real_array(twist, "twist")
+    if v.ndim < 1 or v.shape[-1] != 6:
+        raise ShapeError(f"twist must have shape (..., 6), got {v.shape}")
+    _finite(v, "twist")
+    try:
+        batch = np.broadcast_shapes(batch, v.shape[:-1])
+    except ValueError:
+        what = f"q {q.shape}" if path is not None else f"J {J.shape}"
+        raise ShapeError(f"twist {v.shape} does not broadcast against {what}") from None
+    lam = _scalar(lam, "lam")
+    eps = _scalar(eps, "eps", positive=True)
+    null_gain = _scalar(null_gain, "null_gain")
+    wq, jm = _weight(joint_weights, n, "joint_weights")
+    wx, tm = _weight(task_weights, 6, "task_weights")
+    nso = q_preferred is not None
+    if nso:
+        if q is None:
+            raise ShapeError("q_preferred needs q (the configuration the Jacobian was taken at)")
+        q = _null_vector(q, n, "q")
+        qp = _null_vector(q_preferred, n, "q_preferred")
+        wn = np.ones(n) if null_weights is None else _null_vector(null_weights, n, "null_weights", nonneg=True)
+        try:
+            batch = np.broadcast_shapes(batch, q.shape[:-1], qp.shape[:-1], wn.shape[:-1])
+        except ValueError:
+            raise ShapeError("q, q_preferred and null_weights do not broadcast against J and twist") from None
+    flags = kv.flags(code, jm, tm, nso, return_info)
+    k = min(6, n)
+    if n == 0:
+        qdot, info = np.zeros(batch + (0,)), np.zeros(batch + (2,))
+    elif batch == ():
+        extra = np.concatenate([wq, wx] + ([qp, wn] if nso else []) + [np.empty(k + 2 if return_info else 0)])
+        qdot = np.empty(n)
+        if path is not None:
+            status = kv.ik_velocity_one(
+                path.kernel_ints,
+                path.kernel_geo,
+                _owned(q, (n,)),
+                _owned(v, _SIX),
+                extra,
+                flags,
+                lam,
+                eps,
+                null_gain,
+                qdot,
+            )
+        else:
+            qq = _owned(q, (n,)) if nso else _EMPTY
+            status = kv.solve_one(_owned(J, (6, n)), _owned(v, _SIX), qq, extra, flags, lam, eps, null_gain, qdot)
+        info = extra[extra.shape[0] - (k + 2) :]
+    else:
+        B = math.prod(batch)
+        qd = np.empty((B, n))
+        infos = np.empty((B if return_info else 0, k + 2))
+        V = _rows(v, batch, 6)
+        QP = _rows(qp, batch, n) if nso else np.zeros((1, n))
+        WN = _rows(wn, batch, n) if nso else np.zeros((1, n))
+        if path is not None:
+            Q = _owned(q, batch + (n,)).reshape(B, n)
+            args = (Q, V, wq, wx, QP, WN, flags, lam, eps, null_gain, qd, infos)
+            status = launch(kv.ik_velocity_batch, path.kernel_ints, path.kernel_geo, *args)
+        else:
+            Js = _owned(J, batch + (6, n)).reshape(B, 6, n)
+            Q = _rows(q, batch, n) if nso else np.zeros((1, n))
+            status = launch(kv.solve_batch, Js, V, wq, wx, Q, QP, WN, flags, lam, eps, null_gain, qd, infos)
+        qdot = qd.reshape(batch + (n,))
+        info = infos.reshape(batch + (k + 2,)) if return_info else infos
+    if n and status != kv.OK:
+        raise _error(status, q, path)
+    if not return_info:
+        return qdot
+    s = info[..., :k]
+    nz = np.count_nonzero(s < eps, axis=-1) + max(n - 6, 0)
+    singular = (nz > n - 6) if n >= 6 else np.zeros(batch, bool)
+    return qdot, VelocityInfo(
+        s, np.asarray(info[..., k], float), np.asarray(info[..., k + 1], float), np.asarray(nz), singular
+    )
+
+
+def _error(status: int, q, path) -> Exception:
+    """The exception for a kernel's code, after validation passed (only the overflows are left)."""
+    if status == kv.OVERFLOW_JW:  # finite inputs, but weights so large that the product overflows
+        return NonFiniteError(
+            "the weighted Jacobian Wx J Wq overflows float64: the joint or task weights are too large "
+            "(weights are relative: scale them down)"
+        )
+    if status == kv.OVERFLOW_NULL:
+        return NonFiniteError("the null-space cost overflows float64: q is too far from q_preferred (or null_weights)")
+    if status == kv.OVERFLOW_QDOT:  # finite inputs, but so large that the answer overflows: never return NaN
+        return NonFiniteError(
+            "the joint velocities overflow float64 (a huge twist, q far from q_preferred, or huge weights): "
+            "scale the inputs down"
+        )
+    if status == kv.BAD_Q and path is not None:
+        return non_finite_error(real_array(q), path.joint_names)
+    return NonFiniteError(f"the velocity IK kernel refused its input (code {status})")  # validated: not expected
+
+
 def solve_velocity(
     J,
     twist,
@@ -223,114 +409,128 @@ def solve_velocity(
         ShapeError, NonFiniteError, ModelError (all ``ValueError``): bad
         shapes, NaN/inf inputs, negative or non-symmetric weights, unknown method.
     """
-    if method not in METHODS:
-        raise ModelError(f"unknown velocity IK method {method!r}; expected one of {', '.join(METHODS)}")
-    J = real_array(J, "J")
-    if J.ndim < 2 or J.shape[-2] != 6:
-        raise ShapeError(f"J must have shape (..., 6, n), got {J.shape}")
-    n = J.shape[-1]
-    _finite(J, "J")
-    v = real_array(twist, "twist")
-    if v.ndim < 1 or v.shape[-1] != 6:
-        raise ShapeError(f"twist must have shape (..., 6), got {v.shape}")
-    _finite(v, "twist")
     try:
-        batch = np.broadcast_shapes(J.shape[:-2], v.shape[:-1])
-    except ValueError:
-        raise ShapeError(f"twist {v.shape} does not broadcast against J {J.shape}") from None
-    lam = _scalar(lam, "lam")
-    eps = _scalar(eps, "eps", positive=True)
-    null_gain = _scalar(null_gain, "null_gain")
-    Wq = weight_matrix(joint_weights, n, "joint_weights")
-    Wx = weight_matrix(task_weights, 6, "task_weights")
-    if q_preferred is not None:
-        if q is None:
-            raise ShapeError("q_preferred needs q (the configuration the Jacobian was taken at)")
-        q = _null_vector(q, n, "q")
-        qp = _null_vector(q_preferred, n, "q_preferred")
-        wn = np.ones(n) if null_weights is None else _null_vector(null_weights, n, "null_weights", nonneg=True)
-        try:
-            batch = np.broadcast_shapes(batch, q.shape[:-1], qp.shape[:-1], wn.shape[:-1])
-        except ValueError:
-            raise ShapeError("q, q_preferred and null_weights do not broadcast against J and twist") from None
-
-    J = np.broadcast_to(J, batch + (6, n))
-    v = np.broadcast_to(v, batch + (6,))
-    if n == 0:
-        qdot = np.zeros(batch + (0,))
-        s = np.zeros(batch + (0,))
-        sigma_min = np.zeros(batch)
-        ls = np.zeros(batch)
-        f = s
-        Vt = np.zeros(batch + (0, 0))
-    else:
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is caught just below
-            Jw = Wx @ (J @ Wq)  # KDL: weight_ts * (jac * weight_js)
-        if not np.all(np.isfinite(Jw)):  # finite inputs, but weights so large that the product overflows
-            raise NonFiniteError(
-                "the weighted Jacobian Wx J Wq overflows float64: the joint or task weights are too large "
-                "(weights are relative: scale them down)"
-            )
-        U, s, Vt = np.linalg.svd(Jw, full_matrices=False)  # U (..., 6, k), s (..., k), Vt (..., k, n)
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
-            b = np.einsum("...ji,...j->...i", Wx @ U, v)  # KDL: sum_j (weight_ts U)(j, i) v(j)
-        zero = s <= (max(6, n) * np.finfo(np.float64).eps) * s[..., :1]  # rounding-level singular values
-        sigma_min = s[..., 5] if n >= 6 else np.zeros(batch)
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # lam**2 may overflow: then f = 0
-            inv = np.where(zero, 0.0, 1.0 / np.where(zero, 1.0, s))
-            if method == "pinv":
-                ls = np.zeros(batch)
-                f = np.where(s < eps, 0.0, inv)
-            elif method == "wdls":
-                ratio = sigma_min / eps
-                ls = np.where(sigma_min < eps, np.sqrt(np.clip(1.0 - ratio * ratio, 0.0, None)) * lam, 0.0)
-                l2 = (ls * ls)[..., None]
-                den = s * s + l2
-                damped = np.where(den > 0, s / np.where(den > 0, den, 1.0), 0.0)
-                f = np.where(zero, 0.0, np.where(s < eps, damped, inv))
-            else:  # dls
-                ls = np.full(batch, lam)
-                den = s * s + lam * lam
-                f = np.where(zero | (den <= 0), 0.0, s / np.where(den > 0, den, 1.0))
-        with np.errstate(over="ignore", invalid="ignore"):  # an overflow is refused below
-            qdot = np.einsum("ij,...kj,...k->...i", Wq, Vt, f * b)  # KDL: (weight_js V) tmp
-        if q_preferred is not None:
-            qdot = qdot + _null_space_term(Vt, s, eps, Wq, q, qp, wn, null_gain, batch, n)
-    if not np.all(np.isfinite(qdot)):  # finite inputs, but so large that the answer overflows: never return NaN
-        raise NonFiniteError(
-            "the joint velocities overflow float64 (a huge twist, q far from q_preferred, or huge weights): "
-            "scale the inputs down"
-        )
-    if not return_info:
-        return qdot
-    nz = np.count_nonzero(s < eps, axis=-1) + max(n - 6, 0)
-    info = VelocityInfo(
-        s,
-        np.asarray(sigma_min, float),
-        np.asarray(ls, float),
-        np.asarray(nz),
-        (nz > n - 6) if n >= 6 else np.zeros(batch, bool),
+        code = _CODE[method]
+    except (KeyError, TypeError):
+        raise ModelError(f"unknown velocity IK method {method!r}; expected one of {', '.join(METHODS)}") from None
+    if (
+        J.__class__ is np.ndarray
+        and twist.__class__ is np.ndarray
+        and J.dtype is _F64
+        and J.ndim == 2
+        and J.shape[0] == 6
+        and J.flags.c_contiguous
+        and twist.dtype is _F64
+        and twist.shape == _SIX
+        and twist.strides == _C8
+        and joint_weights is None
+        and task_weights is None
+        and q_preferred is None
+        and not return_info
+        and lam.__class__ is float
+        and 0.0 <= lam < math.inf
+        and eps.__class__ is float
+        and 0.0 < eps < math.inf
+        and J.shape[1] > 0
+    ):  # a control loop's call: the kernel checks finiteness; any refusal goes to the general path for its message
+        qdot = np.empty(J.shape[1])
+        if _solve_one(J, twist, _EMPTY, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
+            return qdot
+    return _solve(
+        None,
+        q,
+        J,
+        twist,
+        lam,
+        joint_weights,
+        task_weights,
+        code,
+        q_preferred,
+        null_weights,
+        null_gain,
+        eps,
+        return_info,
     )
-    return qdot, info
 
 
-def _null_space_term(Vt, s, eps, Wq, q, qp, wn, alpha, batch, n):
-    """KDL pinv_nso's ``-2 alpha g (I - V_r V_r^T) y``, premultiplied by ``Wq``."""
-    d = np.broadcast_to(q - qp, batch + (n,))
-    w = np.broadcast_to(wn, batch + (n,))
-    with np.errstate(over="ignore", invalid="ignore"):  # an overflow of the cost is refused just below
-        g = 0.5 * np.sum(w * d * d, axis=-1)
-        A = np.sum(w * w * d * d, axis=-1)
-    if not (np.all(np.isfinite(g)) and np.all(np.isfinite(A))):
-        raise NonFiniteError("the null-space cost overflows float64: q is too far from q_preferred (or null_weights)")
-    active = A > _NULL_A_MIN
-    y = w * d / np.where(active, A, 1.0)[..., None]
-    keep = (s >= eps).astype(np.float64)  # KDL: Sinv(i) * S(i) = 1 where 1/S(i) is kept
-    Py = np.einsum("...kj,...k,...kl,...l->...j", Vt, keep, Vt, y)
-    step = (-2.0 * alpha * g)[..., None] * (y - Py)
-    step = np.einsum("ij,...j->...i", Wq, step)
-    return np.where(active[..., None], step, 0.0)
+def ik_velocity(
+    model,
+    q,
+    twist,
+    *,
+    lam: float = 0.0,
+    joint_weights=None,
+    task_weights=None,
+    method: VelocityMethod | str = VelocityMethod.WDLS,
+    tip: str | None = None,
+    q_preferred=None,
+    null_weights=None,
+    null_gain: float = 1.0,
+    eps: float = 1e-5,
+    return_info: bool = False,
+):
+    """Joint velocities (..., nq) [rad/s] that give ``tip`` the twist (..., 6) at ``q`` (..., nq).
+
+    The twist (vx, vy, vz, wx, wy, wz) [m/s, rad/s] is in the model's base frame with the tip as
+    reference point (the rows of :func:`icubkin.kinematics.jacobian`); ``tip`` defaults to a chain's
+    tip. KDL's ``ChainIkSolverVel_*::CartToJnt(q, v, qdot)``: the Jacobian is taken at ``q`` and
+    solved as :func:`solve_velocity` documents (methods and options), in one compiled call.
+    ``joint_weights`` may be ``{joint name: w}`` (see :mod:`icubkin.ik.weights`).
+    """
+    try:
+        path, ki, kg, vector = model.cache["velocity"][tip]
+    except (AttributeError, KeyError, TypeError):
+        path, ki, kg, vector = _path(model, tip)
+    try:
+        code = _CODE[method]
+    except (KeyError, TypeError):
+        code = _method(method)
+    if (
+        q.__class__ is np.ndarray
+        and twist.__class__ is np.ndarray
+        and q.dtype is _F64
+        and q.strides == _C8
+        and q.shape == vector
+        and twist.dtype is _F64
+        and twist.shape == _SIX
+        and twist.strides == _C8
+        and joint_weights is None
+        and task_weights is None
+        and q_preferred is None
+        and not return_info
+        and lam.__class__ is float
+        and 0.0 <= lam < math.inf
+        and eps.__class__ is float
+        and 0.0 < eps < math.inf
+    ):  # a control loop's call: the kernel checks finiteness; any refusal goes to the general path for its message
+        qdot = np.empty(vector)
+        if _one(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
+            return qdot
+    if isinstance(joint_weights, Mapping):
+        joint_weights = joint_weight_vector(joint_weights, path.joint_names)
+    if isinstance(task_weights, str):
+        task_weights = task_weight_vector(task_weights)
+    return _solve(
+        path,
+        q,
+        None,
+        twist,
+        lam,
+        joint_weights,
+        task_weights,
+        code,
+        q_preferred,
+        null_weights,
+        null_gain,
+        eps,
+        return_info,
+    )
 
 
-# the model-level entry point lives with the other IK entry points; this name is kept for existing callers
-from .api import ik_velocity  # noqa: E402
+def _path(model, tip) -> tuple[Model, np.ndarray, np.ndarray, tuple[int]]:
+    """(path to ``tip``, its kernel arrays, q's shape), cached on the model for :func:`ik_velocity`'s next calls."""
+    model = as_model(model)
+    path = model.path(tip)  # raises for an unknown tip, or for None on a tree
+    entry = (path, path.kernel_ints, path.kernel_geo, (path.nq,) if path.nq else (-1,))  # nq = 0: the general path
+    model.cache.setdefault("velocity", {})[tip] = entry
+    return entry

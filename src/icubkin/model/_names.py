@@ -128,7 +128,7 @@ class JointSet:
     _joints: tuple[Joint, ...]
     _segments: tuple[Segment, ...]
     #: caches holding closures over compiled arrays: rebuilt on demand, never pickled
-    _UNPICKLED = ("_bound", "jacobian", "_tip_bound", "model")
+    _UNPICKLED = ("_bound", "jacobian", "_tip_bound", "model", "ik_velocity")
 
     def __getstate__(self):
         return {k: v for k, v in self.__dict__.items() if k not in self._UNPICKLED}

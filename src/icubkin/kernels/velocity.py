@@ -1,0 +1,410 @@
+"""Inverse velocity kinematics kernels: KDL's pinv / wdls / pinv_nso and the seed's dls, one compiled call.
+
+The formulas are those of :mod:`icubkin.ik.velocity` (its docstring is the specification; the
+numpy twin :func:`icubkin.kernels.reference.solve_velocity` is the test oracle): with the SVD
+``Jw = Wx J Wq = U S V^T`` (:func:`icubkin.kernels._svd.jacobi_rows`)::
+
+    qdot = Wq V f(S) U^T Wx^T twist   (+ Wq times KDL pinv_nso's null-space step)
+
+Frames and units are the caller's: ``J`` (6, n) rows (vx, vy, vz, wx, wy, wz) in the chain's base
+frame with the tip as reference point; ``twist`` (6,) [m/s, rad/s]; ``qdot`` (n,) [rad/s].
+
+Arguments shared by every entry point, all validated by the caller except what the kernel checks
+(finiteness of the vectors and of the diagonal weights, and their signs, returned as a code):
+
+- ``wq``: the joint weights as a flat array: unused (identity), the n diagonal entries, or the
+  n x n matrix row-major, as ``flags`` says; ``wx`` likewise for the 6 task weights.
+- ``flags``: ``method | joint_mode << 2 | task_mode << 4 | null_space << 6 | info << 7`` (:func:`flags`).
+- ``lam``, ``eps``, ``gain``: KDL's lambda, its singular value threshold, pinv_nso's alpha.
+- ``q``, ``qp``, ``wn`` (n,): the configuration, KDL's opt_pos and weights (read with null_space only).
+- ``info``: (k + 2,) or empty: the k = min(6, n) singular values (descending), sigma_min and
+  lambda_scaled are written there when it is not empty.
+
+The one-configuration entry points take ``wq``, ``wx``, ``qp``, ``wn`` and ``info`` packed in one
+flat ``extra`` array, in that order, each present only when ``flags`` says so (:func:`extra_size`):
+numba unboxes every array argument of a call from Python (about 40 ns each), which at this size
+is a fair share of the call.
+
+Every entry point returns :data:`OK` or one of the codes below; the answer is meaningless unless OK.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ._svd import jacobi_rows
+from .fk import batch_trig, finite
+from .jacobian import jacobian_only, jacobian_path_into
+
+PINV, WDLS, DLS = 0, 1, 2
+IDENTITY, DIAGONAL, FULL = 0, 1, 2
+OK = 0
+BAD_Q = 1  # q holds NaN or infinity
+BAD_TWIST = 2
+BAD_J = 3
+BAD_JOINT_WEIGHTS = 4  # a diagonal joint weight is negative, NaN or infinite
+BAD_TASK_WEIGHTS = 5
+BAD_NULL = 6  # q (with null_space), q_preferred or null_weights not finite, or a negative null weight
+OVERFLOW_JW = 7  # the weighted Jacobian overflows float64
+OVERFLOW_NULL = 8  # the null-space cost overflows
+OVERFLOW_QDOT = 9  # the answer overflows
+
+_F64_EPS = 2.220446049250313e-16
+_NULL_A_MIN = 1e-9  # KDL's pinv_nso: no null-space term when A <= 1e-9
+_CHUNK = 64  # rows per parallel task, one scratch buffer each (numba.get_num_threads would stop the caching)
+
+
+def flags(method: int, joint_mode: int, task_mode: int, null_space: bool, info: bool = False) -> int:
+    """The ``flags`` integer of the kernels (a plain Python helper)."""
+    return method | (joint_mode << 2) | (task_mode << 4) | (int(null_space) << 6) | (int(info) << 7)
+
+
+def _weight_size(mode: int, size: int) -> int:
+    return 0 if mode == IDENTITY else size if mode == DIAGONAL else size * size
+
+
+def extra_size(flags: int, n: int) -> int:
+    """The length of the one-configuration kernels' ``extra`` array (a plain Python helper)."""
+    size = _weight_size((flags >> 2) & 3, n) + _weight_size((flags >> 4) & 3, 6)
+    return size + 2 * n * ((flags >> 6) & 1) + (min(6, n) + 2) * ((flags >> 7) & 1)
+
+
+@njit(cache=True, inline="always")
+def _split(extra, flags, n):
+    """(wq, wx, qp, wn, info): views of ``extra`` (see the module)."""
+    jm = (flags >> 2) & 3
+    tm = (flags >> 4) & 3
+    a = 0 if jm == IDENTITY else n if jm == DIAGONAL else n * n
+    b = a + (0 if tm == IDENTITY else 6 if tm == DIAGONAL else 36)
+    c = b + (n if (flags >> 6) & 1 else 0)
+    d = c + (c - b)
+    e = d + ((min(6, n) + 2) if (flags >> 7) & 1 else 0)
+    return extra[0:a], extra[a:b], extra[b:c], extra[c:d], extra[d:e]
+
+
+@njit(cache=True, inline="always")
+def work_size(n):
+    k = min(6, n)
+    m = max(6, n)
+    # Jw (6 n), A (k m), G (k k), U (k 6), V (k n), s (k), f*b (k), c (6), x (n), y (n)
+    return 6 * n + k * m + k * k + 6 * k + k * n + 2 * k + 6 + 2 * n
+
+
+@njit(cache=True, inline="always")
+def _weights_ok(w, mode, size):
+    if mode == DIAGONAL:
+        for j in range(size):
+            if not (w[j] >= 0.0 and w[j] < math.inf):  # also NaN
+                return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, work):
+    """``qdot`` (n,) for ``J`` (6, n) and ``twist`` (6,); ``work`` holds :func:`work_size` (n) floats."""
+    n = J.shape[1]
+    method = flags & 3
+    jm = (flags >> 2) & 3
+    tm = (flags >> 4) & 3
+    nso = (flags >> 6) & 1
+    for i in range(6):
+        if not math.isfinite(twist[i]):
+            return BAD_TWIST
+    if not _weights_ok(wq, jm, n):
+        return BAD_JOINT_WEIGHTS
+    if not _weights_ok(wx, tm, 6):
+        return BAD_TASK_WEIGHTS
+    if nso == 1:
+        if not (finite(q) and finite(qp) and _weights_ok(wn, DIAGONAL, n)):
+            return BAD_NULL
+    k = min(6, n)
+    m = max(6, n)
+    o_a = 0  # the rotated rows first, then their rotations: the Jacobi loops see constant offsets
+    o_g = o_a + k * m
+    o_jw = o_g + k * k
+    o_u = o_jw + 6 * n
+    o_v = o_u + 6 * k
+    o_s = o_v + k * n
+    o_fb = o_s + k
+    o_c = o_fb + k
+    o_x = o_c + 6
+    o_y = o_x + n
+    W = work
+    # --- Jw = Wx (J Wq), row-major 6 x n, as KDL's weight_ts * (jac * weight_js) ---
+    for i in range(6):
+        for j in range(n):
+            if jm == IDENTITY:
+                v = J[i, j]
+            elif jm == DIAGONAL:
+                v = J[i, j] * wq[j]
+            else:
+                v = 0.0
+                for l in range(n):
+                    v += J[i, l] * wq[l * n + j]
+            W[o_jw + i * n + j] = v
+    if tm == DIAGONAL:
+        for i in range(6):
+            for j in range(n):
+                W[o_jw + i * n + j] *= wx[i]
+    elif tm == FULL:
+        for j in range(n):  # one column at a time, through A's first 6 floats (A is filled only below)
+            for i in range(6):
+                v = 0.0
+                for l in range(6):
+                    v += wx[i * 6 + l] * W[o_jw + l * n + j]
+                W[o_a + i] = v
+            for i in range(6):
+                W[o_jw + i * n + j] = W[o_a + i]
+    amax = 0.0
+    for i in range(6 * n):
+        a = abs(W[o_jw + i])
+        if not (a < math.inf):
+            return OVERFLOW_JW
+        if a > amax:
+            amax = a
+    # --- the SVD: Jacobi on the k rows of Jw (n >= 6) or of Jw^T (n < 6) ---
+    # scaled into [0.5, 1) by a power of two (exact): the rotations' squares cannot overflow or underflow
+    scale = math.ldexp(1.0, -math.frexp(amax)[1]) if amax > 0.0 else 1.0
+    wide = n >= 6
+    for i in range(6):
+        for j in range(n):
+            if wide:
+                W[o_a + i * n + j] = W[o_jw + i * n + j] * scale
+            else:
+                W[o_a + j * 6 + i] = W[o_jw + i * n + j] * scale
+    jacobi_rows(W, o_a, k, m, W, o_g)
+    # sort the rows by length, descending; U (k, 6) and V (k, n) rows in that order
+    for p in range(k):
+        acc = 0.0
+        for i in range(m):
+            acc += W[o_a + p * m + i] * W[o_a + p * m + i]
+        W[o_fb + p] = math.sqrt(acc)  # scaled singular values, unsorted (f*b's slot is free until below)
+    for t in range(k):
+        best = -1
+        for p in range(k):
+            if W[o_fb + p] >= 0.0 and (best < 0 or W[o_fb + p] > W[o_fb + best]):
+                best = p
+        ss = W[o_fb + best]
+        W[o_fb + best] = -1.0  # taken
+        W[o_s + t] = ss / scale
+        inv = 1.0 / ss if ss > 0.0 else 0.0
+        for i in range(m):
+            a = W[o_a + best * m + i] * inv  # the unit right (wide) or left (narrow) singular vector
+            if wide:
+                W[o_v + t * n + i] = a
+            else:
+                W[o_u + t * 6 + i] = a
+        for i in range(k):
+            g = W[o_g + best * k + i]
+            if wide:
+                W[o_u + t * 6 + i] = g
+            else:
+                W[o_v + t * n + i] = g
+    # --- f(s) per method (ik.velocity's rules), times b = U^T Wx^T twist ---
+    s0 = W[o_s] if k > 0 else 0.0
+    tiny = max(6, n) * _F64_EPS * s0  # rounding-level singular values count as zero
+    sigma_min = W[o_s + 5] if n >= 6 else 0.0
+    if method == PINV:
+        ls = 0.0
+    elif method == WDLS:
+        ratio = sigma_min / eps
+        ls = math.sqrt(max(1.0 - ratio * ratio, 0.0)) * lam if sigma_min < eps else 0.0
+    else:
+        ls = lam
+    l2 = ls * ls  # may overflow to inf: then every damped f is 0
+    for i in range(6):  # c = Wx^T twist
+        if tm == IDENTITY:
+            W[o_c + i] = twist[i]
+        elif tm == DIAGONAL:
+            W[o_c + i] = wx[i] * twist[i]
+        else:
+            v = 0.0
+            for l in range(6):
+                v += wx[l * 6 + i] * twist[l]
+            W[o_c + i] = v
+    for t in range(k):
+        s = W[o_s + t]
+        if s <= tiny:
+            f = 0.0
+        elif method == PINV:
+            f = 0.0 if s < eps else 1.0 / s
+        elif method == WDLS and s >= eps:
+            f = 1.0 / s
+        else:  # wdls below eps, or dls
+            den = s * s + l2
+            f = s / den if den > 0.0 else 0.0
+        b = 0.0
+        for i in range(6):
+            b += W[o_u + t * 6 + i] * W[o_c + i]
+        W[o_fb + t] = f * b
+    for j in range(n):  # x = V^T (f b)
+        v = 0.0
+        for t in range(k):
+            v += W[o_v + t * n + j] * W[o_fb + t]
+        W[o_x + j] = v
+    _times_wq(wq, jm, W, o_x, n, qdot, False)
+    # --- KDL pinv_nso's null-space step, projected with the kept right singular vectors ---
+    if nso == 1:
+        g = 0.0
+        A = 0.0
+        for j in range(n):
+            d = q[j] - qp[j]
+            g += wn[j] * d * d
+            A += wn[j] * wn[j] * d * d
+        g *= 0.5
+        if not (math.isfinite(g) and math.isfinite(A)):
+            return OVERFLOW_NULL
+        if A > _NULL_A_MIN:
+            for j in range(n):
+                W[o_y + j] = wn[j] * (q[j] - qp[j]) / A
+            for t in range(k):  # V_r^T y, in f*b's slot (free now)
+                v = 0.0
+                if W[o_s + t] >= eps:
+                    for j in range(n):
+                        v += W[o_v + t * n + j] * W[o_y + j]
+                W[o_fb + t] = v
+            step = -2.0 * gain * g
+            for j in range(n):
+                v = 0.0
+                for t in range(k):
+                    v += W[o_v + t * n + j] * W[o_fb + t]
+                W[o_x + j] = step * (W[o_y + j] - v)
+            _times_wq(wq, jm, W, o_x, n, qdot, True)
+    for j in range(n):
+        if not math.isfinite(qdot[j]):
+            return OVERFLOW_QDOT
+    if info.shape[0] > 0:
+        for t in range(k):
+            info[t] = W[o_s + t]
+        info[k] = sigma_min
+        info[k + 1] = ls
+    return OK
+
+
+@njit(cache=True, inline="always")
+def _times_wq(wq, jm, W, o_x, n, qdot, add):
+    """``qdot (+)= Wq x`` with x = ``W[o_x : o_x + n]``."""
+    for j in range(n):
+        if jm == IDENTITY:
+            v = W[o_x + j]
+        elif jm == DIAGONAL:
+            v = wq[j] * W[o_x + j]
+        else:
+            v = 0.0
+            for l in range(n):
+                v += wq[j * n + l] * W[o_x + l]
+        qdot[j] = qdot[j] + v if add else v
+
+
+@njit(cache=True, error_model="numpy")
+def solve_one(J, twist, q, extra, flags, lam, eps, gain, qdot):
+    """:func:`solve_core` for a given Jacobian ``J`` (6, n), checked for finiteness; ``q`` read with null_space only."""
+    n = J.shape[1]
+    for i in range(6):
+        for j in range(n):
+            if not math.isfinite(J[i, j]):
+                return BAD_J
+    wq, wx, qp, wn, info = _split(extra, flags, n)
+    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
+
+
+@njit(cache=True, error_model="numpy")
+def ik_velocity_one(ints, geo, q, twist, extra, flags, lam, eps, gain, qdot):
+    """The Jacobian of the serial path (``ints``, ``geo``) at ``q`` (n,), then :func:`solve_core`."""
+    n = q.shape[0]
+    J = np.empty((6, n))
+    if not jacobian_only(ints, geo, q, J):
+        return BAD_Q
+    wq, wx, qp, wn, info = _split(extra, flags, n)
+    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
+
+
+@njit(cache=True, inline="always")
+def _row(X, b):
+    """Row b of a (B, .) array, or its only row when it has one (a broadcast input)."""
+    return X[b] if X.shape[0] > 1 else X[0]
+
+
+@njit(cache=True, inline="always")
+def _chunks(B):
+    return max(1, (B + _CHUNK - 1) // _CHUNK)
+
+
+@njit(cache=True, inline="always")
+def _first(codes):
+    """The first non-OK code (chunks are in batch order), or OK."""
+    for c in range(codes.shape[0]):
+        if codes[c] != OK:
+            return codes[c]
+    return OK
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def solve_batch(Js, V, wq, wx, Q, QP, WN, flags, lam, eps, gain, QD, INFO):
+    """:func:`solve_one` over ``Js`` (B, 6, n); V (B or 1, 6); Q, QP, WN (B or 1, n); QD (B, n); INFO (B or 0, k + 2).
+
+    Returns the first non-OK code of the batch, or OK. Chunks of rows run in parallel, one scratch
+    buffer per chunk; each row's answer depends on its own inputs only.
+    """
+    B, _, n = Js.shape
+    codes = np.zeros(_chunks(B), np.int64)
+    nc = codes.shape[0]
+    for c in prange(nc):
+        work = np.empty(work_size(n))
+        empty = np.empty(0)
+        for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+            J = Js[b]
+            code = OK
+            for i in range(6):
+                for j in range(n):
+                    if not math.isfinite(J[i, j]):
+                        code = BAD_J
+            if code == OK:
+                info = INFO[b] if INFO.shape[0] > 0 else empty
+                code = solve_core(
+                    J,
+                    _row(V, b),
+                    wq,
+                    wx,
+                    _row(Q, b),
+                    _row(QP, b),
+                    _row(WN, b),
+                    flags,
+                    lam,
+                    eps,
+                    gain,
+                    QD[b],
+                    info,
+                    work,
+                )
+            if code != OK and codes[c] == OK:
+                codes[c] = code
+    return _first(codes)
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def ik_velocity_batch(ints, geo, Q, V, wq, wx, QP, WN, flags, lam, eps, gain, QD, INFO):
+    """:func:`ik_velocity_one` over ``Q`` (B, n): sin and cos first (one vectorised pass), then chunks in parallel."""
+    B, n = Q.shape
+    S = np.empty_like(Q)
+    C = np.empty_like(Q)
+    if not batch_trig(Q, S, C):
+        return BAD_Q
+    codes = np.zeros(_chunks(B), np.int64)
+    nc = codes.shape[0]
+    for c in prange(nc):
+        J = np.empty((6, n))
+        work = np.empty(work_size(n))
+        empty = np.empty(0)
+        for b in range(c * _CHUNK, min(B, (c + 1) * _CHUNK)):
+            jacobian_path_into(ints, geo, Q[b], S[b], C[b], J[:0, :0], J)
+            info = INFO[b] if INFO.shape[0] > 0 else empty
+            code = solve_core(
+                J, _row(V, b), wq, wx, Q[b], _row(QP, b), _row(WN, b), flags, lam, eps, gain, QD[b], info, work
+            )
+            if code != OK and codes[c] == OK:
+                codes[c] = code
+    return _first(codes)
