@@ -231,6 +231,7 @@ def _method(method) -> int:
 
 _EMPTY = np.empty(0)  # an argument the kernels do not read (never written)
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
 _C8 = (8,)
 _SIX = (6,)
 _one = Direct(kv.ik_velocity_one)
@@ -486,23 +487,22 @@ def ik_velocity(
     except (KeyError, TypeError):
         code = _method(method)
     if (
-        q.__class__ is np.ndarray
-        and twist.__class__ is np.ndarray
+        q.__class__ is _ND
+        and twist.__class__ is _ND
         and q.dtype is _F64
-        and q.strides == _C8
-        and q.shape == vector
         and twist.dtype is _F64
+        and q.shape == vector
         and twist.shape == _SIX
+        and q.strides == _C8
         and twist.strides == _C8
         and joint_weights is None
         and task_weights is None
         and q_preferred is None
         and not return_info
         and lam.__class__ is float
-        and 0.0 <= lam < math.inf
         and eps.__class__ is float
-        and 0.0 < eps < math.inf
-    ):  # a control loop's call: the kernel checks finiteness; any refusal goes to the general path for its message
+    ):  # a control loop's call: the kernel checks finiteness and the options' ranges; a refusal goes to the
+        # general path, which raises the message
         qdot = np.empty(vector)
         if _one(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
             return qdot

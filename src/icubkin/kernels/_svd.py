@@ -53,9 +53,9 @@ def _angle(alpha, beta, gamma, tol2):
     d = beta - alpha
     r = math.sqrt(d * d + 4.0 * gamma * gamma)
     D = abs(d) + r
-    inv = 1.0 / math.sqrt(2.0 * r * D)
-    s = 2.0 * gamma * inv
-    return D * inv, (s if d >= 0.0 else -s), True
+    h = math.sqrt(2.0 * r * D)
+    s = 2.0 * gamma / h  # the two divisions run side by side
+    return D / h, (s if d >= 0.0 else -s), True
 
 
 @njit(cache=True, inline="always", fastmath=_CONTRACT)
@@ -79,12 +79,8 @@ def jacobi_rows(A, a0, k, m, G, g0):
             G[g0 + i * k + j] = 1.0 if i == j else 0.0
     tol = math.sqrt(m) * _F64_EPS
     tol2 = tol * tol
-    if k == 6:  # the row length as a constant where it is the iCub's (LLVM then unrolls the loops): 1.6x faster
-        if m == 10:
-            return _six_rows(A, a0, 10, G, g0, tol2)
-        if m == 7:
-            return _six_rows(A, a0, 7, G, g0, tol2)
-        if m == 6:
+    if k == 6:
+        if m == 6:  # the velocity IK's case: the row length as a constant (LLVM unrolls the loops)
             return _six_rows(A, a0, 6, G, g0, tol2)
         return _six_rows(A, a0, m, G, g0, tol2)
     for sweep in range(MAX_SWEEPS):  # fewer rows (a chain of fewer than six joints): the cyclic order
@@ -182,3 +178,58 @@ def _six_rows(A, a0, m, G, g0, tol2):
         if not rotated:
             return sweep + 1
     return MAX_SWEEPS
+
+
+@njit(cache=True, inline="always", fastmath=_CONTRACT)
+def lq_rows(A, a0, n, H, h0, beta, b0):
+    """Householder LQ of the six rows ``A[a0 : a0 + 6n]`` (6 x n, n >= 6, row-major), in place.
+
+    Afterwards ``A = [L 0]`` with ``L`` (6, 6) lower triangular, and the input was ``L Q^T`` with
+    ``Q = H_0 H_1 ... H_5``, ``H_i = I - beta_i h_i h_i^T``: ``h_i`` is row i of ``H[h0 : h0 + 6n]``
+    (read from column i on), ``beta_i = beta[b0 + i]`` (0: no reflection, ``H_i = I``).
+    """
+    for i in range(6):
+        o = a0 + i * n
+        hi = h0 + i * n
+        ss = 0.0
+        for j in range(i + 1, n):
+            ss += A[o + j] * A[o + j]
+        if ss == 0.0:  # the row is already zero beyond its diagonal
+            beta[b0 + i] = 0.0
+            continue
+        x0 = A[o + i]
+        norm = math.sqrt(x0 * x0 + ss)
+        alpha = -norm if x0 >= 0.0 else norm
+        v0 = x0 - alpha  # |x0| + norm: no cancellation
+        H[hi + i] = v0
+        for j in range(i + 1, n):
+            H[hi + j] = A[o + j]
+            A[o + j] = 0.0
+        A[o + i] = alpha
+        bt = 2.0 / (v0 * v0 + ss)
+        beta[b0 + i] = bt
+        for r in range(i + 1, 6):
+            orow = a0 + r * n
+            d = 0.0
+            for j in range(i, n):
+                d += A[orow + j] * H[hi + j]
+            d *= bt
+            for j in range(i, n):
+                A[orow + j] -= d * H[hi + j]
+
+
+@njit(cache=True, inline="always", fastmath=_CONTRACT)
+def apply_q(H, h0, beta, b0, n, y, y0, transpose):
+    """``y[y0 : y0 + n] := Q y`` (``transpose``: ``Q^T y``) for the ``Q`` of :func:`lq_rows`."""
+    for step in range(6):
+        i = step if transpose else 5 - step  # Q y = H_0 (H_1 (... H_5 y)); Q^T y = H_5 (... H_0 y)
+        bt = beta[b0 + i]
+        if bt == 0.0:
+            continue
+        hi = h0 + i * n
+        d = 0.0
+        for j in range(i, n):
+            d += H[hi + j] * y[y0 + j]
+        d *= bt
+        for j in range(i, n):
+            y[y0 + j] -= d * H[hi + j]

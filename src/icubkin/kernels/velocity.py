@@ -35,7 +35,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._svd import jacobi_rows
+from ._svd import apply_q, jacobi_rows, lq_rows
 from .fk import batch_trig, finite
 from .jacobian import jacobian_only, jacobian_path_into
 
@@ -51,6 +51,7 @@ BAD_NULL = 6  # q (with null_space), q_preferred or null_weights not finite, or 
 OVERFLOW_JW = 7  # the weighted Jacobian overflows float64
 OVERFLOW_NULL = 8  # the null-space cost overflows
 OVERFLOW_QDOT = 9  # the answer overflows
+BAD_OPTION = 10  # lam, eps or the null gain out of range (NaN, infinite, negative, eps = 0)
 
 _F64_EPS = 2.220446049250313e-16
 _NULL_A_MIN = 1e-9  # KDL's pinv_nso: no null-space term when A <= 1e-9
@@ -87,10 +88,8 @@ def _split(extra, flags, n):
 
 @njit(cache=True, inline="always")
 def work_size(n):
-    k = min(6, n)
-    m = max(6, n)
-    # Jw (6 n), A (k m), G (k k), U (k 6), V (k n), s (k), f*b (k), c (6), x (n), y (n)
-    return 6 * n + k * m + k * k + 6 * k + k * n + 2 * k + 6 + 2 * n
+    # T, G (36 each), Jw, A, H (6 n each), betas, perm (6 each), U, V (36 each), s, lengths, f*b, c (6 each), x, y, z
+    return 180 + 21 * n
 
 
 @njit(cache=True, inline="always")
@@ -102,7 +101,7 @@ def _weights_ok(w, mode, size):
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, work):
     """``qdot`` (n,) for ``J`` (6, n) and ``twist`` (6,); ``work`` holds :func:`work_size` (n) floats."""
     n = J.shape[1]
@@ -110,6 +109,8 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
     jm = (flags >> 2) & 3
     tm = (flags >> 4) & 3
     nso = (flags >> 6) & 1
+    if not (0.0 <= lam < math.inf and 0.0 < eps < math.inf and 0.0 <= gain < math.inf):
+        return BAD_OPTION
     for i in range(6):
         if not math.isfinite(twist[i]):
             return BAD_TWIST
@@ -121,88 +122,104 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         if not (finite(q) and finite(qp) and _weights_ok(wn, DIAGONAL, n)):
             return BAD_NULL
     k = min(6, n)
-    m = max(6, n)
-    o_a = 0  # the rotated rows first, then their rotations: the Jacobi loops see constant offsets
-    o_g = o_a + k * m
-    o_jw = o_g + k * k
-    o_u = o_jw + 6 * n
-    o_v = o_u + 6 * k
-    o_s = o_v + k * n
-    o_fb = o_s + k
-    o_c = o_fb + k
+    wide = n >= 6
+    vw = 6 if wide else n  # the width of the stored right singular vectors (reduced by Q when wide)
+    o_t = 0  # the rotated rows first, then their rotations: the Jacobi loops see constant offsets
+    o_g = 36
+    o_jw = 72
+    o_a = o_jw + 6 * n
+    o_h = o_a + 6 * n
+    o_hb = o_h + 6 * n
+    o_perm = o_hb + 6
+    o_u = o_perm + 6
+    o_v = o_u + 36
+    o_s = o_v + 36
+    o_sr = o_s + 6
+    o_fb = o_sr + 6
+    o_c = o_fb + 6
     o_x = o_c + 6
     o_y = o_x + n
+    o_z = o_y + n
     W = work
-    # --- Jw = Wx (J Wq), row-major 6 x n, as KDL's weight_ts * (jac * weight_js) ---
-    for i in range(6):
-        for j in range(n):
-            if jm == IDENTITY:
-                v = J[i, j]
-            elif jm == DIAGONAL:
-                v = J[i, j] * wq[j]
-            else:
-                v = 0.0
-                for l in range(n):
-                    v += J[i, l] * wq[l * n + j]
-            W[o_jw + i * n + j] = v
-    if tm == DIAGONAL:
+    # --- Jw = Wx (J Wq), row-major 6 x n, as KDL's weight_ts * (jac * weight_js); its largest |entry| ---
+    amax = 0.0
+    finite_jw = True
+    if jm != FULL and tm != FULL:  # identity or diagonal weights: one pass, the branches are loop-invariant
         for i in range(6):
             for j in range(n):
-                W[o_jw + i * n + j] *= wx[i]
-    elif tm == FULL:
-        for j in range(n):  # one column at a time, through A's first 6 floats (A is filled only below)
+                v = J[i, j]
+                if jm == DIAGONAL:
+                    v *= wq[j]
+                if tm == DIAGONAL:
+                    v *= wx[i]
+                W[o_jw + i * n + j] = v
+                a = abs(v)
+                finite_jw &= a < math.inf  # also False for NaN (inf * 0)
+                amax = max(amax, a)
+    else:
+        for i in range(6):
+            for j in range(n):
+                if jm == FULL:
+                    v = 0.0
+                    for l in range(n):
+                        v += J[i, l] * wq[l * n + j]
+                else:
+                    v = J[i, j] * wq[j] if jm == DIAGONAL else J[i, j]
+                W[o_jw + i * n + j] = v
+        for j in range(n):  # Wx times one column at a time, through the first 6 floats (filled only below)
             for i in range(6):
-                v = 0.0
-                for l in range(6):
-                    v += wx[i * 6 + l] * W[o_jw + l * n + j]
-                W[o_a + i] = v
+                if tm == FULL:
+                    v = 0.0
+                    for l in range(6):
+                        v += wx[i * 6 + l] * W[o_jw + l * n + j]
+                else:
+                    v = W[o_jw + i * n + j] * wx[i] if tm == DIAGONAL else W[o_jw + i * n + j]
+                W[i] = v
             for i in range(6):
-                W[o_jw + i * n + j] = W[o_a + i]
-    amax = 0.0
-    for i in range(6 * n):
-        a = abs(W[o_jw + i])
-        if not (a < math.inf):
-            return OVERFLOW_JW
-        if a > amax:
-            amax = a
-    # --- the SVD: Jacobi on the k rows of Jw (n >= 6) or of Jw^T (n < 6) ---
-    # scaled into [0.5, 1) by a power of two (exact): the rotations' squares cannot overflow or underflow
+                W[o_jw + i * n + j] = W[i]
+                a = abs(W[i])
+                finite_jw &= a < math.inf
+                amax = max(amax, a)
+    if not finite_jw:
+        return OVERFLOW_JW
+    # --- the SVD (kernels._svd), on Jw scaled into [0.5, 1) by a power of two (exact): no square overflows ---
     scale = math.ldexp(1.0, -math.frexp(amax)[1]) if amax > 0.0 else 1.0
-    wide = n >= 6
-    for i in range(6):
-        for j in range(n):
-            if wide:
-                W[o_a + i * n + j] = W[o_jw + i * n + j] * scale
-            else:
-                W[o_a + j * 6 + i] = W[o_jw + i * n + j] * scale
-    jacobi_rows(W, o_a, k, m, W, o_g)
-    # sort the rows by length, descending; U (k, 6) and V (k, n) rows in that order
+    if wide:
+        # rows sorted by length, then LQ: P Jw = L Q^T; Jacobi on the rows of L^T (6 x 6, nearer orthogonal
+        # than Jw's rows: 10-20% fewer sweeps, each on 6 numbers instead of n). P Jw = sum w_p (Q g_p)^T.
+        for i in range(6):
+            W[o_sr + i] = _row_norm2(W, o_jw + i * n, n)
+        for t in range(6):
+            best = _take_largest(W, o_sr, 6)
+            W[o_perm + t] = best
+            for j in range(n):
+                W[o_a + t * n + j] = W[o_jw + best * n + j] * scale
+        lq_rows(W, o_a, n, W, o_h, W, o_hb)
+        for p in range(6):
+            for i in range(6):
+                W[o_t + p * 6 + i] = W[o_a + i * n + p] if i >= p else 0.0
+    else:
+        for i in range(6):  # Jacobi on the n rows of Jw^T: Jw^T = sum g_p w_p^T
+            for j in range(n):
+                W[o_t + j * 6 + i] = W[o_jw + i * n + j] * scale
+    jacobi_rows(W, o_t, k, 6, W, o_g)
+    # the singular values in descending order; U (k, 6) rows in Jw's row order, V (k, vw) rows
     for p in range(k):
-        acc = 0.0
-        for i in range(m):
-            acc += W[o_a + p * m + i] * W[o_a + p * m + i]
-        W[o_fb + p] = math.sqrt(acc)  # scaled singular values, unsorted (f*b's slot is free until below)
+        W[o_sr + p] = _row_norm2(W, o_t + p * 6, 6)
     for t in range(k):
-        best = -1
-        for p in range(k):
-            if W[o_fb + p] >= 0.0 and (best < 0 or W[o_fb + p] > W[o_fb + best]):
-                best = p
-        ss = W[o_fb + best]
-        W[o_fb + best] = -1.0  # taken
+        p = _take_largest(W, o_sr, k)
+        ss = math.sqrt(_row_norm2(W, o_t + p * 6, 6))
         W[o_s + t] = ss / scale
         inv = 1.0 / ss if ss > 0.0 else 0.0
-        for i in range(m):
-            a = W[o_a + best * m + i] * inv  # the unit right (wide) or left (narrow) singular vector
-            if wide:
-                W[o_v + t * n + i] = a
-            else:
-                W[o_u + t * 6 + i] = a
-        for i in range(k):
-            g = W[o_g + best * k + i]
-            if wide:
-                W[o_u + t * 6 + i] = g
-            else:
-                W[o_v + t * n + i] = g
+        if wide:
+            for i in range(6):
+                W[o_u + t * 6 + int(W[o_perm + i])] = W[o_t + p * 6 + i] * inv
+                W[o_v + t * 6 + i] = W[o_g + p * 6 + i]
+        else:
+            for i in range(6):
+                W[o_u + t * 6 + i] = W[o_t + p * 6 + i] * inv
+            for i in range(n):
+                W[o_v + t * n + i] = W[o_g + p * n + i]
     # --- f(s) per method (ik.velocity's rules), times b = U^T Wx^T twist ---
     s0 = W[o_s] if k > 0 else 0.0
     tiny = max(6, n) * _F64_EPS * s0  # rounding-level singular values count as zero
@@ -240,11 +257,9 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         for i in range(6):
             b += W[o_u + t * 6 + i] * W[o_c + i]
         W[o_fb + t] = f * b
-    for j in range(n):  # x = V^T (f b)
-        v = 0.0
-        for t in range(k):
-            v += W[o_v + t * n + j] * W[o_fb + t]
-        W[o_x + j] = v
+    _v_times(W, o_v, vw, k, o_fb, o_x)  # x = V^T (f b), reduced when wide
+    if wide:
+        _expand(W, o_x, n, o_h, o_hb)
     _times_wq(wq, jm, W, o_x, n, qdot, False)
     # --- KDL pinv_nso's null-space step, projected with the kept right singular vectors ---
     if nso == 1:
@@ -260,18 +275,21 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         if A > _NULL_A_MIN:
             for j in range(n):
                 W[o_y + j] = wn[j] * (q[j] - qp[j]) / A
-            for t in range(k):  # V_r^T y, in f*b's slot (free now)
+                W[o_z + j] = W[o_y + j]
+            if wide:  # the reduced y: Q^T y, its first 6
+                apply_q(W, o_h, W, o_hb, n, W, o_z, True)
+            for t in range(k):  # V_r^T y (the kept directions only), in f*b's slot (free now)
                 v = 0.0
                 if W[o_s + t] >= eps:
-                    for j in range(n):
-                        v += W[o_v + t * n + j] * W[o_y + j]
+                    for j in range(vw):
+                        v += W[o_v + t * vw + j] * W[o_z + j]
                 W[o_fb + t] = v
+            _v_times(W, o_v, vw, k, o_fb, o_z)  # P y = V_r V_r^T y
+            if wide:
+                _expand(W, o_z, n, o_h, o_hb)
             step = -2.0 * gain * g
             for j in range(n):
-                v = 0.0
-                for t in range(k):
-                    v += W[o_v + t * n + j] * W[o_fb + t]
-                W[o_x + j] = step * (W[o_y + j] - v)
+                W[o_x + j] = step * (W[o_y + j] - W[o_z + j])
             _times_wq(wq, jm, W, o_x, n, qdot, True)
     for j in range(n):
         if not math.isfinite(qdot[j]):
@@ -282,6 +300,43 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         info[k] = sigma_min
         info[k + 1] = ls
     return OK
+
+
+@njit(cache=True, inline="always")
+def _take_largest(W, o, k):
+    """The index of the largest of ``W[o : o + k]`` (non-negative values), marked taken (-1)."""
+    best = 0
+    for p in range(1, k):
+        if W[o + p] > W[o + best]:
+            best = p
+    W[o + best] = -1.0
+    return best
+
+
+@njit(cache=True, inline="always")
+def _row_norm2(W, o, m):
+    acc = 0.0
+    for i in range(m):
+        acc += W[o + i] * W[o + i]
+    return acc
+
+
+@njit(cache=True, inline="always")
+def _v_times(W, o_v, vw, k, o_f, o_out):
+    """``W[o_out : o_out + vw] := V^T f`` with V (k, vw) at ``o_v`` and f (k,) at ``o_f``."""
+    for j in range(vw):
+        v = 0.0
+        for t in range(k):
+            v += W[o_v + t * vw + j] * W[o_f + t]
+        W[o_out + j] = v
+
+
+@njit(cache=True, inline="always")
+def _expand(W, o, n, o_h, o_hb):
+    """``W[o : o + n] := Q [W[o : o + 6]; 0]``: a reduced right-space vector back to joint space."""
+    for j in range(6, n):
+        W[o + j] = 0.0
+    apply_q(W, o_h, W, o_hb, n, W, o, False)
 
 
 @njit(cache=True, inline="always")
