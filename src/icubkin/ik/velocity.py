@@ -107,6 +107,7 @@ from ..kinematics.direct import Direct
 from ..kinematics.inputs import non_finite_error, shape_error
 from ..model.compiled import Model
 from ..options import real_array
+from ._velocity_inputs import _EMPTY, _finite, _null_vector, _scalar, _weight, weight_matrix
 from .views import as_model
 from .weights import joint_weight_vector, task_weight_vector
 
@@ -150,78 +151,6 @@ class VelocityInfo:
     singular: np.ndarray
 
 
-# --- validation (the general path) ---------------------------------------------------------------
-def _finite(a: np.ndarray, what: str) -> np.ndarray:
-    if not np.all(np.isfinite(a)):
-        raise NonFiniteError(f"{what} holds NaN or infinity")
-    return a
-
-
-def _scalar(x, what: str, positive: bool = False) -> float:
-    if x.__class__ is float and (0.0 < x if positive else 0.0 <= x) and x < math.inf:  # the usual case, cheaply
-        return x
-    try:
-        v = float(real_array(x, what))
-    except TypeError:
-        raise ShapeError(f"{what} must be a number, got {x!r}") from None
-    if not np.isfinite(v):
-        raise NonFiniteError(f"{what} must be finite, got {v}")
-    if v < 0 or (positive and v == 0):
-        raise ModelError(f"{what} must be {'positive' if positive else 'non-negative'}, got {v}")
-    return v
-
-
-def weight_matrix(w, size: int, what: str) -> np.ndarray:
-    """A weight as a (size, size) matrix: None -> identity, (size,) -> its diagonal, (size, size) as is.
-
-    Raises:
-        ShapeError: another shape.
-        NonFiniteError: NaN or infinity.
-        ModelError: a negative diagonal entry, or a matrix that is not
-            symmetric positive semi-definite (KDL requires symmetric weights).
-    """
-    if w is None:
-        return np.eye(size)
-    W, mode = _weight(w, size, what)
-    return np.diag(W) if mode == kv.DIAGONAL else W.reshape(size, size)
-
-
-def _weight(w, size: int, what: str) -> tuple[np.ndarray, int]:
-    """(flat C-contiguous array, kernel mode) of a weight; see :func:`weight_matrix`."""
-    if w is None:
-        return _EMPTY, kv.IDENTITY
-    if isinstance(w, Mapping):
-        raise ModelError(
-            f"{what} as {{joint name: weight}} needs the joint names: pass a model to "
-            f"icubkin.ik.ik_velocity (or chain.ik_velocity), or give {size} values"
-        )
-    W = real_array(w, what)
-    if W.shape == (size,):
-        _finite(W, what)
-        if np.any(W < 0):
-            raise ModelError(f"{what} must be non-negative, got {W.tolist()}")
-        return np.ascontiguousarray(W), kv.DIAGONAL
-    if W.shape != (size, size):
-        raise ShapeError(f"{what} must have shape ({size},) or ({size}, {size}), got {W.shape}")
-    _finite(W, what)
-    scale = float(np.abs(W).max(initial=0.0))
-    if np.abs(W - W.T).max(initial=0.0) > 1e-12 * max(scale, 1.0):
-        raise ModelError(f"{what} must be symmetric")
-    if scale > 0 and np.linalg.eigvalsh(W).min() < -1e-12 * scale:
-        raise ModelError(f"{what} must be positive semi-definite (it has a negative eigenvalue)")
-    return np.ascontiguousarray(W).ravel(), kv.FULL
-
-
-def _null_vector(v, n: int, what: str, nonneg: bool = False) -> np.ndarray:
-    a = real_array(v, what)
-    if a.ndim == 0 or a.shape[-1] != n:
-        raise ShapeError(f"{what} must have shape (..., {n}), got {a.shape}")
-    _finite(a, what)
-    if nonneg and np.any(a < 0):
-        raise ModelError(f"{what} must be non-negative")
-    return a
-
-
 def _method(method) -> int:
     try:
         return _CODE[method]
@@ -229,12 +158,12 @@ def _method(method) -> int:
         return _CODE[options.choice(VelocityMethod, method, "velocity IK method")]
 
 
-_EMPTY = np.empty(0)  # an argument the kernels do not read (never written)
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
 _C8 = (8,)
 _SIX = (6,)
 _one = Direct(kv.ik_velocity_one)
+_vectors = Direct(kv.ik_velocity_vectors_one)
 _solve_one = Direct(kv.solve_one)
 
 
@@ -479,9 +408,9 @@ def ik_velocity(
     ``joint_weights`` may be ``{joint name: w}`` (see :mod:`icubkin.ik.weights`).
     """
     try:
-        path, ki, kg, vector = model.cache["velocity"][tip]
+        path, ki, kg, vector, ones = model.cache["velocity"][tip]
     except (AttributeError, KeyError, TypeError):
-        path, ki, kg, vector = _path(model, tip)
+        path, ki, kg, vector, ones = _path(model, tip)
     try:
         code = _CODE[method]
     except (KeyError, TypeError):
@@ -495,17 +424,39 @@ def ik_velocity(
         and twist.shape == _SIX
         and q.strides == _C8
         and twist.strides == _C8
-        and joint_weights is None
-        and task_weights is None
-        and q_preferred is None
         and not return_info
         and lam.__class__ is float
         and eps.__class__ is float
     ):  # a control loop's call: the kernel checks finiteness and the options' ranges; a refusal goes to the
         # general path, which raises the message
-        qdot = np.empty(vector)
-        if _one(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
-            return qdot
+        if joint_weights is None and task_weights is None and q_preferred is None:
+            qdot = np.empty(vector)
+            if _one(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
+                return qdot
+        elif null_gain.__class__ is float:  # weights or null-space vectors as plain float64 vectors (checks inlined)
+            flags, wq, wx, qp, wn = code, _EMPTY, _EMPTY, _EMPTY, ones
+            w = joint_weights
+            plain = w is None or (w.__class__ is _ND and w.dtype is _F64 and w.shape == vector and w.strides == _C8)
+            if w is not None:
+                flags, wq = flags | kv.DIAGONAL << 2, w
+            w = task_weights
+            plain &= w is None or (w.__class__ is _ND and w.dtype is _F64 and w.shape == _SIX and w.strides == _C8)
+            if w is not None:
+                flags, wx = flags | kv.DIAGONAL << 4, w
+            w = q_preferred
+            plain &= w is None or (w.__class__ is _ND and w.dtype is _F64 and w.shape == vector and w.strides == _C8)
+            if w is not None:
+                flags, qp = flags | 1 << 6, w
+                w = null_weights
+                plain &= w is None or (
+                    w.__class__ is _ND and w.dtype is _F64 and w.shape == vector and w.strides == _C8
+                )
+                if w is not None:
+                    wn = w
+            if plain:
+                qdot = np.empty(vector)
+                if _vectors(ki, kg, q, twist, wq, wx, qp, wn, flags, lam, eps, null_gain, qdot) == kv.OK:
+                    return qdot
     if isinstance(joint_weights, Mapping):
         joint_weights = joint_weight_vector(joint_weights, path.joint_names)
     if isinstance(task_weights, str):
@@ -527,10 +478,12 @@ def ik_velocity(
     )
 
 
-def _path(model, tip) -> tuple[Model, np.ndarray, np.ndarray, tuple[int]]:
-    """(path to ``tip``, its kernel arrays, q's shape), cached on the model for :func:`ik_velocity`'s next calls."""
+def _path(model, tip) -> tuple[Model, np.ndarray, np.ndarray, tuple[int], np.ndarray]:
+    """(path to ``tip``, its kernel arrays, q's shape, ones), cached on the model for :func:`ik_velocity`."""
     model = as_model(model)
     path = model.path(tip)  # raises for an unknown tip, or for None on a tree
-    entry = (path, path.kernel_ints, path.kernel_geo, (path.nq,) if path.nq else (-1,))  # nq = 0: the general path
+    vector = (path.nq,) if path.nq else (-1,)  # nq = 0: the general path
+    ones = np.ones(path.nq)  # the default null weights (read, never written)
+    entry = (path, path.kernel_ints, path.kernel_geo, vector, ones)
     model.cache.setdefault("velocity", {})[tip] = entry
     return entry

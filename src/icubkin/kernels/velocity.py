@@ -35,6 +35,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._reduced import certified_inverse, damped
 from ._svd import apply_q, jacobi_rows, lq_rows
 from .fk import batch_trig, finite
 from .jacobian import jacobian_only, jacobian_path_into
@@ -89,7 +90,8 @@ def _split(extra, flags, n):
 @njit(cache=True, inline="always")
 def work_size(n):
     # T, G (36 each), Jw, A, H (6 n each), betas, perm (6 each), U, V (36 each), s, lengths, f*b, c (6 each), x, y, z
-    return 180 + 21 * n
+    # (n each), K (72) and its right-hand side (12)
+    return 264 + 21 * n
 
 
 @njit(cache=True, inline="always")
@@ -140,6 +142,7 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
     o_x = o_c + 6
     o_y = o_x + n
     o_z = o_y + n
+    o_k = o_z + n  # the damped least squares' 12 x 6 matrix and its right-hand side (dls, direct)
     W = work
     # --- Jw = Wx (J Wq), row-major 6 x n, as KDL's weight_ts * (jac * weight_js); its largest |entry| ---
     amax = 0.0
@@ -184,6 +187,7 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         return OVERFLOW_JW
     # --- the SVD (kernels._svd), on Jw scaled into [0.5, 1) by a power of two (exact): no square overflows ---
     scale = math.ldexp(1.0, -math.frexp(amax)[1]) if amax > 0.0 else 1.0
+    direct = False  # every singular value certified above the thresholds: L^-1 (or a damped QR), no SVD; see _reduced
     if wide:
         # rows sorted by length, then LQ: P Jw = L Q^T; Jacobi on the rows of L^T (6 x 6, nearer orthogonal
         # than Jw's rows: 10-20% fewer sweeps, each on 6 numbers instead of n). P Jw = sum w_p (Q g_p)^T.
@@ -195,71 +199,96 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
             for j in range(n):
                 W[o_a + t * n + j] = W[o_jw + best * n + j] * scale
         lq_rows(W, o_a, n, W, o_h, W, o_hb)
-        for p in range(6):
-            for i in range(6):
-                W[o_t + p * 6 + i] = W[o_a + i * n + p] if i >= p else 0.0
+        if method != DLS or lam * scale < 1e150:
+            # dls needs no threshold but the zero rule's (and eps for the null space's kept directions)
+            direct = certified_inverse(W, o_a, n, o_t, scale, eps if method != DLS or nso == 1 else 0.0)
+        if not direct:
+            for p in range(6):
+                for i in range(6):
+                    W[o_t + p * 6 + i] = W[o_a + i * n + p] if i >= p else 0.0
     else:
         for i in range(6):  # Jacobi on the n rows of Jw^T: Jw^T = sum g_p w_p^T
             for j in range(n):
                 W[o_t + j * 6 + i] = W[o_jw + i * n + j] * scale
-    jacobi_rows(W, o_t, k, 6, W, o_g)
-    # the singular values in descending order; U (k, 6) rows in Jw's row order, V (k, vw) rows
-    for p in range(k):
-        W[o_sr + p] = _row_norm2(W, o_t + p * 6, 6)
-    for t in range(k):
-        p = _take_largest(W, o_sr, k)
-        ss = math.sqrt(_row_norm2(W, o_t + p * 6, 6))
-        W[o_s + t] = ss / scale
-        inv = 1.0 / ss if ss > 0.0 else 0.0
-        if wide:
-            for i in range(6):
-                W[o_u + t * 6 + int(W[o_perm + i])] = W[o_t + p * 6 + i] * inv
-                W[o_v + t * 6 + i] = W[o_g + p * 6 + i]
+    if direct:
+        # Jw^+ c = Q1 L^-1 P c: the SVD formula when no singular value is below eps (pinv keeps them all
+        # and inverts them, wdls's damping is off since sigma_min >= eps), in a fifth of the time
+        _wx_t_twist(wx, tm, twist, W, o_c)
+        if method == DLS and lam > 0.0:  # dls: argmin |L y - P c|^2 + lam^2 |y|^2, then Q1 y
+            damped(W, o_a, n, o_k, lam * scale, o_c, o_perm, scale, o_x)
         else:
             for i in range(6):
-                W[o_u + t * 6 + i] = W[o_t + p * 6 + i] * inv
-            for i in range(n):
-                W[o_v + t * n + i] = W[o_g + p * n + i]
-    # --- f(s) per method (ik.velocity's rules), times b = U^T Wx^T twist ---
-    s0 = W[o_s] if k > 0 else 0.0
-    tiny = max(6, n) * _F64_EPS * s0  # rounding-level singular values count as zero
-    sigma_min = W[o_s + 5] if n >= 6 else 0.0
-    if method == PINV:
-        ls = 0.0
-    elif method == WDLS:
-        ratio = sigma_min / eps
-        ls = math.sqrt(max(1.0 - ratio * ratio, 0.0)) * lam if sigma_min < eps else 0.0
-    else:
-        ls = lam
-    l2 = ls * ls  # may overflow to inf: then every damped f is 0
-    for i in range(6):  # c = Wx^T twist
-        if tm == IDENTITY:
-            W[o_c + i] = twist[i]
-        elif tm == DIAGONAL:
-            W[o_c + i] = wx[i] * twist[i]
-        else:
-            v = 0.0
-            for l in range(6):
-                v += wx[l * 6 + i] * twist[l]
-            W[o_c + i] = v
-    for t in range(k):
-        s = W[o_s + t]
-        if s <= tiny:
-            f = 0.0
-        elif method == PINV:
-            f = 0.0 if s < eps else 1.0 / s
-        elif method == WDLS and s >= eps:
-            f = 1.0 / s
-        else:  # wdls below eps, or dls
-            den = s * s + l2
-            f = s / den if den > 0.0 else 0.0
-        b = 0.0
-        for i in range(6):
-            b += W[o_u + t * 6 + i] * W[o_c + i]
-        W[o_fb + t] = f * b
-    _v_times(W, o_v, vw, k, o_fb, o_x)  # x = V^T (f b), reduced when wide
-    if wide:
+                v = 0.0
+                for j in range(i + 1):
+                    v += W[o_t + i * 6 + j] * W[o_c + int(W[o_perm + j])]
+                W[o_x + i] = v * scale  # L = L_scaled / scale
         _expand(W, o_x, n, o_h, o_hb)
+        for t in range(6):  # the null-space projector's directions: all of Q1 (V = I in the reduced space)
+            W[o_s + t] = math.inf
+            for i in range(6):
+                W[o_v + t * 6 + i] = 1.0 if i == t else 0.0
+        sigma_min = ls = 0.0
+        if info.shape[0] > 0:  # the singular values, for info only (the answer is the same with or without)
+            for p in range(6):
+                for i in range(6):
+                    W[o_t + p * 6 + i] = W[o_a + i * n + p] if i >= p else 0.0
+            jacobi_rows(W, o_t, 6, 6, W, o_g)
+            for p in range(6):
+                W[o_sr + p] = _row_norm2(W, o_t + p * 6, 6)
+            for t in range(6):
+                info[t] = math.sqrt(_row_norm2(W, o_t + _take_largest(W, o_sr, 6) * 6, 6)) / scale
+            sigma_min = info[5]  # >= eps certified: wdls's damping is off
+            ls = lam if method == DLS else 0.0
+    else:
+        jacobi_rows(W, o_t, k, 6, W, o_g)
+        # the singular values in descending order; U (k, 6) rows in Jw's row order, V (k, vw) rows
+        for p in range(k):
+            W[o_sr + p] = _row_norm2(W, o_t + p * 6, 6)
+        for t in range(k):
+            p = _take_largest(W, o_sr, k)
+            ss = math.sqrt(_row_norm2(W, o_t + p * 6, 6))
+            W[o_s + t] = ss / scale
+            inv = 1.0 / ss if ss > 0.0 else 0.0
+            if wide:
+                for i in range(6):
+                    W[o_u + t * 6 + int(W[o_perm + i])] = W[o_t + p * 6 + i] * inv
+                    W[o_v + t * 6 + i] = W[o_g + p * 6 + i]
+            else:
+                for i in range(6):
+                    W[o_u + t * 6 + i] = W[o_t + p * 6 + i] * inv
+                for i in range(n):
+                    W[o_v + t * n + i] = W[o_g + p * n + i]
+        # --- f(s) per method (ik.velocity's rules), times b = U^T Wx^T twist ---
+        s0 = W[o_s] if k > 0 else 0.0
+        tiny = max(6, n) * _F64_EPS * s0  # rounding-level singular values count as zero
+        sigma_min = W[o_s + 5] if n >= 6 else 0.0
+        if method == PINV:
+            ls = 0.0
+        elif method == WDLS:
+            ratio = sigma_min / eps
+            ls = math.sqrt(max(1.0 - ratio * ratio, 0.0)) * lam if sigma_min < eps else 0.0
+        else:
+            ls = lam
+        l2 = ls * ls  # may overflow to inf: then every damped f is 0
+        _wx_t_twist(wx, tm, twist, W, o_c)
+        for t in range(k):
+            s = W[o_s + t]
+            if s <= tiny:
+                f = 0.0
+            elif method == PINV:
+                f = 0.0 if s < eps else 1.0 / s
+            elif method == WDLS and s >= eps:
+                f = 1.0 / s
+            else:  # wdls below eps, or dls
+                den = s * s + l2
+                f = s / den if den > 0.0 else 0.0
+            b = 0.0
+            for i in range(6):
+                b += W[o_u + t * 6 + i] * W[o_c + i]
+            W[o_fb + t] = f * b
+        _v_times(W, o_v, vw, k, o_fb, o_x)  # x = V^T (f b), reduced when wide
+        if wide:
+            _expand(W, o_x, n, o_h, o_hb)
     _times_wq(wq, jm, W, o_x, n, qdot, False)
     # --- KDL pinv_nso's null-space step, projected with the kept right singular vectors ---
     if nso == 1:
@@ -295,11 +324,27 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
         if not math.isfinite(qdot[j]):
             return OVERFLOW_QDOT
     if info.shape[0] > 0:
-        for t in range(k):
-            info[t] = W[o_s + t]
+        if not direct:
+            for t in range(k):
+                info[t] = W[o_s + t]
         info[k] = sigma_min
         info[k + 1] = ls
     return OK
+
+
+@njit(cache=True, inline="always")
+def _wx_t_twist(wx, tm, twist, W, o_c):
+    """``W[o_c : o_c + 6] := Wx^T twist``."""
+    for i in range(6):
+        if tm == IDENTITY:
+            W[o_c + i] = twist[i]
+        elif tm == DIAGONAL:
+            W[o_c + i] = wx[i] * twist[i]
+        else:
+            v = 0.0
+            for l in range(6):
+                v += wx[l * 6 + i] * twist[l]
+            W[o_c + i] = v
 
 
 @njit(cache=True, inline="always")
@@ -375,6 +420,16 @@ def ik_velocity_one(ints, geo, q, twist, extra, flags, lam, eps, gain, qdot):
         return BAD_Q
     wq, wx, qp, wn, info = _split(extra, flags, n)
     return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
+
+
+@njit(cache=True, error_model="numpy")
+def ik_velocity_vectors_one(ints, geo, q, twist, wq, wx, qp, wn, flags, lam, eps, gain, qdot):
+    """:func:`ik_velocity_one` with the weights and the null-space vectors as their own arrays (no info)."""
+    n = q.shape[0]
+    J = np.empty((6, n))
+    if not jacobian_only(ints, geo, q, J):
+        return BAD_Q
+    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, wq[:0], np.empty(work_size(n)))
 
 
 @njit(cache=True, inline="always")
