@@ -20,9 +20,16 @@ for group in kinematics.EXAMPLES.values():
     for example in group:
         with contextlib.redirect_stdout(io.StringIO()):
             main(shlex.split(example))
-import icubkin.kernels.fk, icubkin.kernels.jacobian, icubkin.kernels.ik
+import icubkin.kernels.fk, icubkin.kernels.jacobian, icubkin.kernels.ik, icubkin.kernels.velocity
+import numpy as np, icubkin
+arm = icubkin.icub().chain("r_hand")  # the velocity IK's entry points, as a control loop calls them
+q, v = arm.clip(arm.neutral()), np.ones(6) * 0.01
+arm.ik_velocity(q, v, lam=0.1)
+arm.ik_velocity(np.broadcast_to(q, (3, arm.nq)), np.ones((3, 6)) * 0.01, method="pinv")
+arm.ik_velocity(q, v, method="pinv", q_preferred=q, null_weights=np.ones(arm.nq))
+icubkin.ik.solve_velocity(arm.jacobian(q), v, method="dls", lam=0.1)
 misses = {}
-for mod in (icubkin.kernels.fk, icubkin.kernels.jacobian, icubkin.kernels.ik):
+for mod in (icubkin.kernels.fk, icubkin.kernels.jacobian, icubkin.kernels.ik, icubkin.kernels.velocity):
     for name, obj in vars(mod).items():
         if isinstance(obj, numba.core.registry.CPUDispatcher) and obj.stats.cache_misses:
             misses[name] = sum(obj.stats.cache_misses.values())

@@ -30,7 +30,7 @@ EXAMPLE = "warmup"
 
 def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
     import icubkin
-    from icubkin.ik import ik, ik_velocity
+    from icubkin.ik import ik, ik_velocity, solve_velocity
     from icubkin.robots.icub.masses import with_official_masses
 
     robot = icubkin.icub()
@@ -67,10 +67,17 @@ def _kinematics_steps() -> list[tuple[str, Callable[[], object]]]:
     def velocity(arm) -> None:
         model = icubkin.compile(arm)
         q = arm.clip(arm.neutral())
+        v, V = np.ones(6) * 0.01, np.ones((3, 6)) * 0.01
+        J = arm.jacobian(np.broadcast_to(q, (3, arm.nq)))
         for method in ("wdls", "pinv", "dls"):
-            ik_velocity(model, q, np.ones(6) * 0.01, method=method, lam=0.05)
-            ik_velocity(model, np.broadcast_to(q, (3, arm.nq)), np.ones((3, 6)) * 0.01, method=method, lam=0.05)
-            arm.ik_velocity(q, np.ones(6) * 0.01, method=method, lam=0.05)
+            ik_velocity(model, q, v, method=method, lam=0.05)
+            ik_velocity(model, np.broadcast_to(q, (3, arm.nq)), V, method=method, lam=0.05)
+            arm.ik_velocity(q, v, method=method, lam=0.05)
+            # the kernels' other entry points: plain-vector weights and null space, info, the Jacobian level
+            arm.ik_velocity(q, v, method=method, lam=0.05, joint_weights=np.ones(arm.nq), q_preferred=q)
+            arm.ik_velocity(q, v, method=method, lam=0.05, return_info=True)
+            solve_velocity(J[0], v, method=method, lam=0.05)
+            solve_velocity(J, V, method=method, lam=0.05)
 
     def tree_calls() -> None:
         q = tree.clip(tree.neutral())

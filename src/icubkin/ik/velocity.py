@@ -80,14 +80,19 @@ non-negative, weight matrices symmetric positive semi-definite) and the
 divisions are guarded.
 
 Where it runs: every method, one configuration or a batch, is one compiled call
-(:mod:`icubkin.kernels.velocity`; the Jacobian is computed in the same call by
-:func:`ik_velocity`), with a hand-written Jacobi SVD (:mod:`icubkin.kernels._svd`
-says why); numpy's SVD version is kept as the tests' oracle
-(:func:`icubkin.kernels.reference.solve_velocity`). The call from Python is kept
-thin: a C-contiguous float64 ``q`` (n,) and ``twist`` (6,) with the default
-weights and float options go straight to the kernel, which checks finiteness
-itself; any other input takes the general path, which validates everything
-first, with the same messages.
+(:mod:`icubkin.kernels.velocity`; :func:`ik_velocity` computes the Jacobian in the
+same call). The weighted Jacobian is factored ``P Jw = L Q1^T`` (rows sorted, LQ);
+where every singular value is certified above the thresholds the formulas treat apart
+(eps, the zero rule) the answer is ``Q1 L^-1 P c`` (pinv, wdls) or a damped QR (dls),
+which equal the SVD formulas (:mod:`icubkin.kernels._reduced`); otherwise a Jacobi
+SVD of ``L^T`` applies ``f`` (:mod:`icubkin.kernels._svd` says why by hand). numpy's
+SVD version of this module is kept as the tests' oracle
+(:func:`icubkin.kernels.reference.solve_velocity`); the answers agree to rounding.
+The call from Python is kept thin: C-contiguous float64 vectors (``q`` (n,), ``twist``
+(6,), and diagonal weights, ``q_preferred``, ``null_weights`` when given) with float
+options go straight to the kernel, which checks finiteness and ranges itself; any
+other input, or a refusal, takes the general path, which validates everything first
+and raises the same messages as before.
 """
 
 from __future__ import annotations

@@ -4,10 +4,12 @@ Why by hand: the velocity IK decomposes one 6 x n weighted Jacobian per call (n 
 iCub's arms), and at that size the SVD is the whole cost. Measured on the 6 x 10 arm (this
 machine, in a numba loop): numba's ``np.linalg.svd`` (LAPACK ``gesdd`` through scipy, with its
 workspace queries, allocations and a bidiagonalisation sized for large matrices) takes 6.6 us;
-Hestenes' rotations in the textbook cyclic order 2.9 us; the schedule below 1.1 us. One-sided
-Jacobi is also the more accurate method: it finds small singular values to high *relative*
-accuracy (Demmel and Veselic, SIAM J. Matrix Anal. Appl. 13, 1992); KDL's own ``svd_eigen_HH`` is a
-Householder bidiagonalisation. The answers agree with numpy's to rounding (tests/test_ik_velocity.py).
+Hestenes' rotations on the six rows in the textbook cyclic order 2.9 us; in the schedule below
+1.2 us; on the 6 x 6 triangular factor of :func:`lq_rows` (rows sorted by length first: about 10%
+fewer sweeps, and rows of 6 numbers) 0.9 us, the LQ included. One-sided Jacobi is also the more
+accurate method: it finds small singular values to high *relative* accuracy (Demmel and Veselic,
+SIAM J. Matrix Anal. Appl. 13, 1992); KDL's own ``svd_eigen_HH`` is a Householder bidiagonalisation.
+The answers agree with numpy's to rounding (tests/test_velocity_kernels.py).
 
 The method: rows ``a_p`` and ``a_r`` of ``A`` (k, m) are rotated in their own plane until every
 pair is orthogonal to ``tol`` relative to their lengths; the rotations are accumulated in ``G``
@@ -21,8 +23,10 @@ waits for the previous one (they share a row). For six rows the 15 pairs form 5 
 disjoint pairs (a round-robin tournament); the 3 rotations of a round are computed side by side in
 the same loops, so the processor overlaps their latencies. The angle is Rutishauser's
 ``t = sign(zeta) / (|zeta| + sqrt(1 + zeta^2))``, ``zeta = (beta - alpha) / (2 gamma)``, written with
-two square roots and one division (``c = D / sqrt(2 r D)``, ``s = sign(d) 2 gamma / sqrt(2 r D)`` with
-``d = beta - alpha``, ``r = sqrt(d^2 + 4 gamma^2)``, ``D = |d| + r``: the same t, fewer dependent steps).
+two square roots and two side-by-side divisions (``c = D / sqrt(2 r D)``, ``s = sign(d) 2 gamma /
+sqrt(2 r D)`` with ``d = beta - alpha``, ``r = sqrt(d^2 + 4 gamma^2)``, ``D = |d| + r``: the same t, fewer
+dependent steps). The squared row lengths are updated by each rotation (``alpha - t gamma``,
+``beta + t gamma``) and recomputed once per sweep, and each dot product runs as two half sums.
 A converged pair gets ``c = 1, s = 0``: the shared update leaves it bit for bit unchanged.
 The rows must be scaled so that squares neither overflow nor underflow (the caller scales by a
 power of two, which is exact). Flat arrays with offsets, so one scratch buffer holds everything.

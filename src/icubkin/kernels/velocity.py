@@ -6,6 +6,13 @@ numpy twin :func:`icubkin.kernels.reference.solve_velocity` is the test oracle):
 
     qdot = Wq V f(S) U^T Wx^T twist   (+ Wq times KDL pinv_nso's null-space step)
 
+computed as: ``Jw`` scaled by a power of two (exact), its rows sorted by length, LQ (``P Jw = L Q1^T``);
+then, where every singular value is certified above the thresholds, ``Q1 L^-1 P c`` or dls's damped QR
+(:mod:`icubkin.kernels._reduced`), else the Jacobi SVD of ``L^T`` (``n < 6``: of ``Jw^T``) and ``f``.
+All of it inlined into each entry point (a numba call passing a dozen arrays costs ~0.1 us of
+reference counting). Measured on the 10-joint arm, in a numba loop: about 1.1 us per call with the
+certificate, 1.8 us through the SVD, the Jacobian included.
+
 Frames and units are the caller's: ``J`` (6, n) rows (vx, vy, vz, wx, wy, wz) in the chain's base
 frame with the tip as reference point; ``twist`` (6,) [m/s, rad/s]; ``qdot`` (n,) [rad/s].
 
@@ -20,10 +27,11 @@ Arguments shared by every entry point, all validated by the caller except what t
 - ``info``: (k + 2,) or empty: the k = min(6, n) singular values (descending), sigma_min and
   lambda_scaled are written there when it is not empty.
 
-The one-configuration entry points take ``wq``, ``wx``, ``qp``, ``wn`` and ``info`` packed in one
-flat ``extra`` array, in that order, each present only when ``flags`` says so (:func:`extra_size`):
+:func:`ik_velocity_one` and :func:`solve_one` take ``wq``, ``wx``, ``qp``, ``wn`` and ``info`` packed in
+one flat ``extra`` array, in that order, each present only when ``flags`` says so (:func:`_split`):
 numba unboxes every array argument of a call from Python (about 40 ns each), which at this size
-is a fair share of the call.
+is a fair share of the call. :func:`ik_velocity_vectors_one` takes them apart (the plain-vector
+fast path of :func:`icubkin.ik.velocity.ik_velocity`, which has them as separate arrays).
 
 Every entry point returns :data:`OK` or one of the codes below; the answer is meaningless unless OK.
 """
@@ -62,16 +70,6 @@ _CHUNK = 64  # rows per parallel task, one scratch buffer each (numba.get_num_th
 def flags(method: int, joint_mode: int, task_mode: int, null_space: bool, info: bool = False) -> int:
     """The ``flags`` integer of the kernels (a plain Python helper)."""
     return method | (joint_mode << 2) | (task_mode << 4) | (int(null_space) << 6) | (int(info) << 7)
-
-
-def _weight_size(mode: int, size: int) -> int:
-    return 0 if mode == IDENTITY else size if mode == DIAGONAL else size * size
-
-
-def extra_size(flags: int, n: int) -> int:
-    """The length of the one-configuration kernels' ``extra`` array (a plain Python helper)."""
-    size = _weight_size((flags >> 2) & 3, n) + _weight_size((flags >> 4) & 3, 6)
-    return size + 2 * n * ((flags >> 6) & 1) + (min(6, n) + 2) * ((flags >> 7) & 1)
 
 
 @njit(cache=True, inline="always")
