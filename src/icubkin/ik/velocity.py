@@ -369,7 +369,8 @@ def solve_velocity(
         and J.shape[1] > 0
     ):  # a control loop's call: the kernel checks finiteness; any refusal goes to the general path for its message
         qdot = np.empty(J.shape[1])
-        if _solve_one(J, twist, _EMPTY, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
+        entry = _solve_one.entry or _solve_one
+        if entry(J, twist, _EMPTY, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
             return qdot
     return _solve(
         None,
@@ -436,7 +437,8 @@ def ik_velocity(
         # general path, which raises the message
         if joint_weights is None and task_weights is None and q_preferred is None:
             qdot = np.empty(vector)
-            if _one(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
+            entry = _one.entry or _one  # the compiled entry point itself, past Direct.__call__ (0.1 us)
+            if entry(ki, kg, q, twist, _EMPTY, code, lam, eps, 1.0, qdot) == kv.OK:
                 return qdot
         elif null_gain.__class__ is float:  # weights or null-space vectors as plain float64 vectors (checks inlined)
             flags, wq, wx, qp, wn = code, _EMPTY, _EMPTY, _EMPTY, ones
@@ -460,7 +462,8 @@ def ik_velocity(
                     wn = w
             if plain:
                 qdot = np.empty(vector)
-                if _vectors(ki, kg, q, twist, wq, wx, qp, wn, flags, lam, eps, null_gain, qdot) == kv.OK:
+                entry = _vectors.entry or _vectors
+                if entry(ki, kg, q, twist, wq, wx, qp, wn, flags, lam, eps, null_gain, qdot) == kv.OK:
                     return qdot
     if isinstance(joint_weights, Mapping):
         joint_weights = joint_weight_vector(joint_weights, path.joint_names)
