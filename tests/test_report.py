@@ -364,6 +364,19 @@ def test_gait_section_reports_the_balance_run(quick_results, report_dir):
         assert "(figures/balance_stills.png)" in sec
 
 
+def test_controllers_section_quotes_its_runs(quick_results, report_dir):
+    """Both controllers on Pattacini's protocol: the table's numbers are the runs' summaries."""
+    x = quick_results.controllers
+    md = (report_dir / "report.md").read_text(encoding="utf-8")
+    sec = md.split("## The seed's controller beside", 1)[1].split("\n## ", 1)[0]
+    for (protocol, c), s in x.summary.items():
+        assert f"{render.mm(s['path_deviation_max_m'])} / {render.mm(s['path_deviation_rms_m'])}" in sec, (protocol, c)
+    mj, rr = x.summary[("p2p", "minjerk")], x.summary[("p2p", "resolved-rate")]
+    assert mj["constraint_violation_max"] <= 1e-9 < rr["constraint_violation_max"]  # iKin's rows: held / broken
+    assert mj["jerk_rms_m_s3"] < rr["jerk_rms_m_s3"] and mj["final_error_m"] < 1e-3
+    assert "(figures/controllers_p2p.png)" in sec and "(figures/controllers_speed.png)" in sec
+
+
 def test_mm_formatting():
     assert render.mm(0.0954) == "95.4 mm"
     assert render.mm(0.1234) == "123 mm"

@@ -18,6 +18,7 @@ from ..common import Experiment
 from . import (
     circle_controller,
     circle_ik,
+    controllers,
     drawing,
     fk,
     future_work,
@@ -48,6 +49,7 @@ REGISTRY: tuple[Experiment, ...] = (
     torso.EXPERIMENT,  #   freeing the torso
     orientation.EXPERIMENT,  #   another hand orientation
     tree.EXPERIMENT,  #   tree IK, both hands
+    controllers.EXPERIMENT,  # the seed's controller beside iKin's minimum-jerk controller (Pattacini 2010)
     gait.EXPERIMENT,  # the seed's last line: gait stability, the official iCub balancing in MuJoCo
     timings.EXPERIMENT,  # run time and environment (no experiment)
 )

@@ -1,0 +1,144 @@
+"""The seed's "convulsing" velocity controller beside iKin's minimum-jerk Cartesian controller, on
+Pattacini's IROS 2010 protocol (:mod:`icubkin.control.pattacini`), kinematic plant.
+
+Both controllers move the right hand of ``icubkin.icub(version="v2")`` (iCub root frame: x backward,
+y to the robot's right, z up; metres), torso frozen, position only, through the protocol's
+point-to-point moves and its lemniscate; the numbers are :func:`icubkin.control.protocol_metrics.summarise`'s.
+The full report runs 4 moves and one loop, a quick one 2 moves and a third of a loop (the CLI's
+``icubkin control`` runs the protocol's 20 and 10).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ...control import pattacini
+from ...control.protocol_metrics import goals, summarise
+from ...robots.icub import icub
+from ...robots.icub.poses import TORSO_JOINTS
+from ...wholebody.limits import velocity_limits
+from ..common import Experiment, Results, Settings
+from ..document import Block, Figure, Heading, Para, Table
+from ..formatting import mm
+from ..progress import Progress
+
+__all__ = ["ControllersExperiment", "EXPERIMENT"]
+
+CONTROLLERS = (("minjerk", "minimum jerk (iKin)"), ("resolved-rate", "resolved rate (the seed's)"))
+
+
+@dataclass(frozen=True)
+class ControllersExperiment:
+    """``runs[(protocol, controller)]`` the :class:`~icubkin.control.pattacini.ProtocolRun`; ``summary``
+    the same keys to :func:`summarise`'s dict; ``moves``, ``loops``: the protocol's size here."""
+
+    moves: int
+    loops: float
+    runs: dict = field(repr=False)
+    summary: dict
+
+
+def run(settings: Settings, res: Results, bar: Progress) -> ControllersExperiment:
+    moves, loops = (2, 0.34) if settings.quick else (4, 1.0)
+    chain = icub(version="v2").chain("r_hand")
+    vl = velocity_limits(chain.joint_names)
+    runs, summary = {}, {}
+    with bar.stage("Pattacini's protocol, both controllers", 4):
+        for protocol, targets in (
+            ("p2p", pattacini.p2p_targets(moves)),
+            ("lemniscate", pattacini.lemniscate_targets(loops)),
+        ):
+            for c, _ in CONTROLLERS:
+                r = pattacini.run_protocol(chain, targets, c, frozen=TORSO_JOINTS)
+                runs[(protocol, c)] = r
+                summary[(protocol, c)] = summarise(r, vl) | {"goals": goals(summarise(r, vl))}
+                bar()
+    return ControllersExperiment(moves, loops, runs, summary)
+
+
+def fig_controllers_p2p(res: Results):
+    from ...control.protocol_plots import plot_run
+
+    x = res.controllers
+    return plot_run(*(x.runs[("p2p", c)] for c, _ in CONTROLLERS), labels=[lab for _, lab in CONTROLLERS])
+
+
+def fig_controllers_speed(res: Results):
+    from ...control.protocol_plots import plot_speed_profiles
+
+    x = res.controllers
+    return plot_speed_profiles(
+        *(x.runs[("p2p", c)] for c, _ in CONTROLLERS), labels=[lab for _, lab in CONTROLLERS], moves=x.moves
+    )
+
+
+def section(res: Results) -> list[Block]:
+    x = res.controllers
+    rows = []
+    for protocol, name in (("p2p", "point to point"), ("lemniscate", "lemniscate")):
+        for c, label in CONTROLLERS:
+            s = x.summary[(protocol, c)]
+            rows.append(
+                [
+                    name,
+                    label,
+                    f"{mm(s['path_deviation_max_m'])} / {mm(s['path_deviation_rms_m'])}",
+                    mm(s["final_error_m"]),
+                    f"{s['peak_joint_speed_rad_s']:.2f}",
+                    f"{s['jerk_rms_m_s3']:.2f}",
+                    "0" if s["constraint_violation_max"] <= 1e-9 else f"{s['constraint_violation_max']:.2f} rad",
+                ]
+            )
+    mj = x.summary[("p2p", "minjerk")]
+    met = all(g["passed"] for g in mj["goals"].values())
+    missed = [k for k, g in mj["goals"].items() if not g["passed"]]
+    return [
+        Heading(2, "The seed's controller beside iKin's minimum-jerk controller", "controllers"),
+        Para(
+            "The seed's velocity controller converges with joint speeds that \u201cconvulse\u201d; the iCub's own "
+            "software replaced it with a minimum-jerk Cartesian controller (Pattacini et al., IROS 2010). Both run "
+            f"here on that paper's protocol ({x.moves} of its point-to-point moves, {x.loops:g} loop of its "
+            "lemniscate), kinematic plant, 10 ms period, the right arm of the v2 model with the torso frozen, "
+            "position only, iKin's arm constraints on (icubkin control runs the whole protocol, in MuJoCo too)."
+        ),
+        Table(
+            [
+                "protocol",
+                "controller",
+                "path deviation max / RMS",
+                "final error",
+                "peak joint speed [rad/s]",
+                "hand jerk RMS [m/s^3]",
+                "iKin rows broken by",
+            ],
+            rows,
+            "Path deviation: from the straight line between the points, or from the lemniscate.",
+        ),  # fmt: skip
+        Para(
+            "The minimum-jerk controller's hand speed is a bell, its joints stay far below their limits and iKin's "
+            "rows hold; the resolved-rate controller's speed jumps at every move's start and its answers break the "
+            "rows. "
+            + (
+                "Every goal is met."
+                if met
+                else f"Missed by the minimum-jerk controller: {', '.join(missed)} ({mm(mj['path_deviation_max_m'])} "
+                "from the line): with iKin's gamma = 0.05 the Cartesian term is a small correction and the hand "
+                "follows the joint-space line, which sags below the Cartesian one on these moves."
+            ),
+            "finding",
+        ),
+        Figure(
+            "controllers_p2p",
+            "Point to point: the hand's path seen from the front, its speed, the joint speeds, the error.",
+        ),
+        Figure("controllers_speed", "The hand speed of each move, aligned at its start."),
+    ]
+
+
+EXPERIMENT = Experiment(
+    "controllers",
+    section,
+    run,
+    anchor="controllers",
+    figures={"controllers_p2p": fig_controllers_p2p, "controllers_speed": fig_controllers_speed},
+)
