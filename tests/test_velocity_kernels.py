@@ -11,6 +11,7 @@ KDL's answers are checked in tests/test_ik_velocity.py.
 from __future__ import annotations
 
 import math
+import zlib
 
 import numpy as np
 import pytest
@@ -70,7 +71,8 @@ def _cases(chain, count, seed):
 def test_numba_equals_numpy(name, method, weights, null):
     chain = CHAINS[name]
     n = chain.nq
-    Q, V, Wqs, Wxs = _cases(chain, 60, seed=hash((name, method, weights, null)) % 1000)
+    # a seed fixed per case (Python's hash() of strings changes from one process to the next)
+    Q, V, Wqs, Wxs = _cases(chain, 60, seed=zlib.crc32(repr((name, method, weights, null)).encode()) % 1000)
     J = chain.jacobian(Q)
     qp = chain.clip(chain.neutral())
     wn = np.linspace(0.2, 1.0, n)
@@ -104,7 +106,11 @@ def test_numba_equals_numpy(name, method, weights, null):
             assert np.abs(ours - exact).max() <= np.abs(ref - exact).max() * 1.01, i
         assert np.abs(info.singular_values - s).max() <= 1e-14 * max(1.0, s[0])
         assert np.abs(info.sigma_min - sigma_min) <= 1e-14 * max(1.0, s[0])
-        assert np.abs(info.lambda_scaled - ls) <= 1e-12 * max(lam, 1e-300)
+        # lambda_scaled = lam sqrt(1 - (sigma_min / eps)^2) below eps: the sigma_min rounding allowed just above,
+        # carried through that formula's slope (large just below eps), plus rounding of its own
+        eps, ds = 1e-5, 1e-14 * max(1.0, s[0])
+        slope = lam * sigma_min / (eps**2 * max(math.sqrt(max(1.0 - (sigma_min / eps) ** 2, 0.0)), 1e-6))
+        assert np.abs(info.lambda_scaled - ls) <= 1e-12 * max(lam, 1e-300) + slope * ds
     assert worst <= 1e-12, f"well-conditioned cases differ from numpy by {worst:.2e}"
 
 
