@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..errors import IcubkinError
-from . import balance, exchange, kinematics, reachability, report, sim, view, warmup
+from . import balance, exchange, kinematics, reachability, report, sim, view, walk, warmup
 from .common import RAW, Parser, error_line
 
 EXAMPLES = """examples:
@@ -37,7 +37,7 @@ EXAMPLES = """examples:
 """
 
 #: The groups in the order of ``icubkin --help``.
-GROUPS = (report, kinematics, view, exchange, sim, balance, reachability, warmup)
+GROUPS = (report, kinematics, view, exchange, sim, balance, walk, reachability, warmup)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,334 @@
+"""The official iCub walking in MuJoCo: a :class:`~icubkin.walking.WalkPlan` tracked by the whole-body IK.
+
+Position control, as in :mod:`.balance` (its controller is the template): a kinematic *reference*
+iCub (icubkin's floating tree, ``q_ref`` (38,)) is moved at 100 Hz by
+:class:`icubkin.wholebody.WholeBody`, and its 32 joint values are the targets of the simulated
+position servos (:class:`~.official_sim.OfficialSim`), ramped linearly over the ten 1 ms physics
+steps of a tick. Only the sole boxes' contacts hold the robot (friction
+:class:`~.official_sim.ContactSettings`: 1.0 sliding, 0.02 m torsional; 5 ms contact time
+constant); nothing acts on the base.
+
+Each 10 ms tick ``i`` solves one QP towards the plan's sample ``i + 1``:
+
+- hard equalities: both sole frames at the plan's poses (the stance foot fixed, the swing foot on
+  its minimum-jerk path);
+- hard inequalities: joint position and velocity limits, iKin's arm rows, self-collision capsules
+  (the swinging leg passes the stance leg). No CoM-in-support constraint: the planned CoM may
+  legitimately leave the stance sole (the ZMP must stay inside, not the CoM);
+- soft tasks: the CoM at the plan's (weight :attr:`WalkSettings.com_cost`, gain
+  :attr:`~WalkSettings.com_gain`) with the planned CoM velocity as a velocity feedforward; the
+  chest's orientation upright and facing the feet's mean heading; a posture task towards the
+  standing pose.
+
+Two force loops as in the balance run: the **load feedforward** (each servo adds the torque that
+holds its present load, :meth:`OfficialSim.load_torques`, low-passed) and, optionally, nothing
+else on the feet. One named, switchable feedback on the measured state, the **DCM stabilizer**
+(:attr:`WalkSettings.dcm_gain`): the CoM task's target moves by ``k (xi_plan - xi_measured)``
+(the horizontal DCM ``xi = c + c' / omega``, measured from MuJoCo's CoM and its velocity, low-
+passed :attr:`~WalkSettings.dcm_filter`), clipped to :attr:`~WalkSettings.dcm_clip`. See
+docs/walking.md for its effect.
+
+World frame: z up, the floor z = 0 (the reference robot is raised :data:`.balance.SOLE_CLEARANCE`
+so the sole boxes' bottoms lie on it), the robot faces -x. Units SI.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from .. import walking
+from .. import wholebody as wb
+from ..robots.icub.official import icub_urdf_model
+from ..robots.icub.poses import standing_q
+from .balance import SOLE_CLEARANCE, _sole_sample
+from .official_sim import SOLE_GEOMS, OfficialSim
+
+__all__ = ["WalkSettings", "WalkRun", "run_walk", "walk_plan"]
+
+
+@dataclass(frozen=True)
+class WalkSettings:
+    """The walk and its controller (SI units; angles in degrees where named ``_deg``).
+
+    The walk: ``steps``, ``step_length`` [m] (between consecutive footprints), ``turn_deg`` (the
+    heading change of the whole walk: ``turn_deg / (steps - 1)`` per step, the last step closing
+    the feet), ``step_duration`` and ``double_support`` [s]; the other pattern parameters are
+    :class:`~icubkin.walking.WalkParams`' defaults. ``settle`` [s]: simulated after the plan ends.
+
+    The controller: ``rate`` [Hz]; the CoM task's ``com_cost`` (horizontal and vertical) and
+    ``com_gain`` (the fraction of the error corrected per tick), ``velocity_feedforward`` (add the
+    planned CoM velocity); ``chest_cost`` (orientation of the chest); ``posture_cost``;
+    ``limit_gain`` (the joint limits' approach gain); ``feedforward``/``ff_filter`` the load
+    feedforward and its low-pass (per physics step); ``dcm_gain`` (0 switches the DCM stabilizer
+    off), ``dcm_filter`` (per tick), ``dcm_clip`` [m].
+    """
+
+    steps: int = 10
+    step_length: float = 0.1
+    turn_deg: float = 0.0
+    step_duration: float = 0.9
+    double_support: float = 0.3
+    settle: float = 0.5
+    rate: float = 100.0
+    model: str = "iCubGazeboV2_5"
+    com_cost: float = 100.0
+    com_gain: float = 0.3
+    velocity_feedforward: bool = True
+    chest_cost: float = 0.1
+    posture_cost: float = 0.01
+    limit_gain: float = 0.2
+    feedforward: bool = True
+    ff_filter: float = 0.1
+    velocity_servo: bool = True
+    dcm_gain: float = 0.5
+    dcm_filter: float = 0.3
+    zmp_gain: float = 0.0
+    com_fb_gain: float = 0.0
+    feedback_clip: float = 0.03
+
+    def without_feedback(self) -> WalkSettings:
+        """These settings with the stabilizer switched off (the load feedforward stays: it is no
+        feedback on the CoM but the servos' gravity compensation)."""
+        return replace(self, dcm_gain=0.0, zmp_gain=0.0, com_fb_gain=0.0)
+
+    def params(self) -> walking.WalkParams:
+        return walking.WalkParams(
+            step_length=self.step_length, step_duration=self.step_duration, double_support=self.double_support
+        )
+
+
+@dataclass
+class WalkRun:
+    """What a walk logged, one row per 1 ms physics step or per 10 ms IK tick (``tick_*``).
+
+    Physics rows (S,): ``t``, ``q`` (S, 38) measured, ``com`` (S, 3), ``zmp`` (S, 2) from the sole
+    contact forces (NaN without support), ``forces`` (S, 2, 3) the floor's total force on the left
+    and right sole [N], ``sole_pos`` (S, 2, 3) the sole boxes' centres, ``sole_pose`` (S, 2, 4, 4) their poses,
+    ``polygon_margin`` (S,) the ZMP's signed distance to the measured support polygon [m],
+    ``joint_speed``, ``torque`` (S, 32). Tick rows (T,): ``tick_t``, ``q_ref`` (T, 38) the reference,
+    ``com_plan`` (T, 3) the plan's CoM at the tick's target time, ``com_cmd`` (T, 3) the CoM task's
+    target (plan plus feedback), ``com_ref`` (T, 3) the reference robot's CoM, ``dcm_plan``,
+    ``dcm_meas`` (T, 2), ``zmp_plan`` (T, 2), ``control_s`` (T,) the controller's time per tick
+    [s], ``qp_ok`` (T,). ``plan`` the :class:`~icubkin.walking.WalkPlan`, ``plan_s`` its
+    computation time [s]; ``base_height0`` [m]; ``other_contacts``; ``qpos`` MuJoCo's states (to render).
+    """
+
+    settings: WalkSettings
+    plan: walking.WalkPlan
+    plan_s: float
+    actuated: tuple[str, ...]
+    torque_limits: np.ndarray
+    t: np.ndarray
+    q: np.ndarray
+    com: np.ndarray
+    zmp: np.ndarray
+    forces: np.ndarray
+    sole_pos: np.ndarray
+    sole_pose: np.ndarray
+    polygon_margin: np.ndarray
+    joint_speed: np.ndarray
+    torque: np.ndarray
+    tick_t: np.ndarray
+    q_ref: np.ndarray
+    com_plan: np.ndarray
+    com_cmd: np.ndarray
+    com_ref: np.ndarray
+    dcm_plan: np.ndarray
+    dcm_meas: np.ndarray
+    zmp_plan: np.ndarray
+    control_s: np.ndarray
+    qp_ok: np.ndarray
+    base_height0: float
+    other_contacts: list[str] = field(default_factory=list)
+    qpos: np.ndarray | None = None
+
+
+def walk_plan(tree, q0: np.ndarray, s: WalkSettings) -> walking.WalkPlan:
+    """The pattern of ``s`` from the reference robot's pose ``q0`` (38,) (raised: box bottoms at z = 0)."""
+    p = s.params()
+    T_l, T_r = tree.fk(q0, "l_sole"), tree.fk(q0, "r_sole")
+    if s.turn_deg:
+        per_step = math.radians(s.turn_deg) / max(1, s.steps - 1)
+        steps = walking.turn(s.steps, per_step, left=T_l, right=T_r, step_length=s.step_length, params=p)
+    else:
+        steps = walking.straight(s.steps, s.step_length, left=T_l, right=T_r, params=p)
+    return walking.plan_walk(steps, p, tree.com(q0), dt=1.0 / s.rate)
+
+
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    c, sn = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class _Controller:
+    """The reference robot, the plan and the IK of one walk."""
+
+    def __init__(self, sim: OfficialSim, s: WalkSettings):
+        tree = sim.tree
+        geometry = icub_urdf_model(s.model, floating_base=True).geometry or {}
+        avoid = wb.CollisionAvoidance(wb.fit_capsules(geometry))
+        self.solver = wb.WholeBody(tree, [avoid], limit_gain=s.limit_gain)
+        q = standing_q(tree)
+        q[2] += SOLE_CLEARANCE
+        self.q0, self.q, self.tree, self.s = q, q.copy(), tree, s
+        t0 = time.perf_counter()
+        self.plan = walk_plan(tree, q, s)
+        self.plan_s = time.perf_counter() - t0
+        self.R_chest0 = tree.fk(q, "chest")[:3, :3]
+        self.yaw0 = 0.5 * (walking.yaw_of(self.plan.left[0]) + walking.yaw_of(self.plan.right[0]))
+        self.dcm_error = np.zeros(2)
+        self.offset = np.zeros(2)  # [m] the stabilizer's shift of the CoM target
+
+    def stabilize(self, i: int, dcm_meas, zmp_meas, com_meas, forces, dt: float) -> None:
+        """The stabilizer's CoM shift after tick ``i``: the ZMP-CoM controller of walking-controllers
+        (``c' = c'_plan - k_zmp (p_plan - p) + k_com (c_plan - c)``, integrated into the target's
+        offset) plus the DCM term ``k_dcm (xi_plan - xi)``."""
+        s, plan = self.s, self.plan
+        k = int(np.clip(i, 0, len(plan) - 1))
+        if s.zmp_gain or s.com_fb_gain:
+            rate = np.zeros(2)
+            if s.zmp_gain and zmp_meas is not None and np.all(np.isfinite(zmp_meas)):
+                rate -= s.zmp_gain * (plan.zmp[k] - zmp_meas)
+            if s.com_fb_gain:
+                rate += s.com_fb_gain * (plan.com[k, :2] - com_meas[:2])
+            self.offset = np.clip(self.offset + dt * rate, -s.feedback_clip, s.feedback_clip)
+
+    def targets(self, i: int) -> int:
+        return min(i + 1, len(self.plan) - 1)
+
+    def tick(self, i: int, dcm_meas: np.ndarray | None, dt: float):
+        """One IK step towards the plan's sample ``i + 1``; returns ``(com_cmd, ok)``."""
+        s, plan = self.s, self.plan
+        j = self.targets(i)
+        com_cmd = plan.com[j].copy()
+        com_cmd[:2] += self.offset
+        if s.dcm_gain > 0.0 and dcm_meas is not None:
+            error = plan.dcm[min(i, len(plan) - 1)] - dcm_meas
+            self.dcm_error += s.dcm_filter * (error - self.dcm_error)
+            com_cmd[:2] += np.clip(s.dcm_gain * self.dcm_error, -s.feedback_clip, s.feedback_clip)
+        target = com_cmd.copy()
+        if s.velocity_feedforward:
+            # the CoM task moves the CoM by gain * error per tick; this offset adds the plan's own motion
+            # so that a CoM on the plan stays on it: c + g (target - c) = c + g e + v dt
+            target += plan.com_vel[j] * dt * (1.0 - s.com_gain) / s.com_gain
+        yaw = 0.5 * (walking.yaw_of(plan.left[j]) + walking.yaw_of(plan.right[j])) - self.yaw0
+        T_chest = np.eye(4)
+        T_chest[:3, :3] = _yaw_rotation(yaw) @ self.R_chest0
+        c = s.chest_cost
+        tasks = [
+            wb.ComTask(target, cost=s.com_cost, gain=s.com_gain),
+            wb.FrameTask("chest", T_chest, weights=[0, 0, 0, c, c, c], gain=s.com_gain),
+            wb.PostureTask(self.q0, s.posture_cost),
+        ]
+        hard = [wb.FrameTask("l_sole", plan.left[j]), wb.FrameTask("r_sole", plan.right[j])]
+        info = self.solver.step_info(self.q, tasks, dt, hard=hard)
+        self.q = self.solver.integrate(self.q, info.v, dt)
+        return com_cmd, info.ok
+
+
+def _measured_dcm(sim: OfficialSim, omega: float) -> np.ndarray:
+    """The horizontal DCM (2,) of the simulated robot: its CoM plus the CoM velocity over omega."""
+    mj = sim.mujoco
+    mj.mj_subtreeVel(sim.model, sim.data)
+    root = sim.model.body("root_link").id
+    return sim.com()[:2] + sim.data.subtree_linvel[root, :2] / omega
+
+
+def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, sim=None) -> WalkRun:
+    """Walk the plan of ``settings`` in MuJoCo and return the log (``keep_qpos`` keeps MuJoCo's states)."""
+    s = settings or WalkSettings()
+    sim = sim or OfficialSim(s.model)
+    ctrl = _Controller(sim, s)
+    plan = ctrl.plan
+    sim.set_q(ctrl.q0)
+    dt = 1.0 / s.rate
+    substeps = max(1, round(dt / sim.model.opt.timestep))
+    soles = {side: wb.Sole.box(g, np.array([0.16, 0.072, 0.001])) for side, g in SOLE_GEOMS.items()}
+    n_ticks = len(plan) + round(s.settle * s.rate)
+    keys = ("t", "q", "com", "zmp", "forces", "sole", "pose", "margin", "speed", "tau")
+    rows: dict[str, list] = {k: [] for k in keys}
+    tk: dict[str, list] = {k: [] for k in ("t", "q", "plan", "cmd", "ref", "dplan", "dmeas", "zplan", "ms", "ok")}
+    qpos, others = [], set()
+    ff = np.zeros(len(sim.actuated))
+    cols = sim.tree.columns(list(sim.actuated))
+    kv = np.array([sim.servos.kv[sim.servos.group(n)] for n in sim.actuated])
+    zmp_tick, forces = np.full(2, np.nan), np.zeros((2, 3))
+    for i in range(n_ticks):
+        previous = ctrl.q.copy()
+        dcm_meas = _measured_dcm(sim, plan.omega)
+        t0 = time.perf_counter()
+        ctrl.stabilize(i - 1, dcm_meas, zmp_tick, sim.com(), forces, dt)
+        com_cmd, ok = ctrl.tick(i, dcm_meas, dt)
+        tk["ms"].append(time.perf_counter() - t0)
+        j = ctrl.targets(i)
+        tk["t"].append(sim.time)
+        tk["q"].append(ctrl.q.copy())
+        tk["plan"].append(plan.com[j])
+        tk["cmd"].append(com_cmd)
+        tk["ref"].append(sim.tree.com(ctrl.q))
+        tk["dplan"].append(plan.dcm[min(i, len(plan) - 1)])
+        tk["dmeas"].append(dcm_meas)
+        tk["zplan"].append(plan.zmp[min(i, len(plan) - 1)])
+        tk["ok"].append(ok)
+        zmp_sum, n_zmp = np.zeros(2), 0
+        # the servos' damping acts on the joint speed, not on its error: without the reference's speed
+        # (kv qdot_ref as a torque) a leg lags its target by kv / kp = 67 ms (the swing foot lands late)
+        tau_v = kv * (ctrl.q - previous)[cols] / dt if s.velocity_servo else 0.0
+        for k in range(substeps):
+            if s.feedforward:
+                ff = (1.0 - s.ff_filter) * ff + s.ff_filter * sim.load_torques()
+            target = previous + (k + 1) / substeps * (ctrl.q - previous)
+            sim.command_q(target, (ff if s.feedforward else 0.0) + tau_v)
+            sim.step()
+            zmp, forces, centres, margin, oth = _sole_sample(sim, soles)
+            others.update(oth)
+            if np.all(np.isfinite(zmp)):
+                zmp_sum += zmp
+                n_zmp += 1
+            rows["t"].append(sim.time)
+            rows["q"].append(sim.q())
+            rows["com"].append(sim.com())
+            rows["zmp"].append(zmp)
+            rows["forces"].append(forces)
+            rows["sole"].append(centres)
+            rows["pose"].append([sim.sole_pose(side) for side in SOLE_GEOMS])
+            rows["margin"].append(margin)
+            rows["speed"].append(sim.joint_speeds())
+            rows["tau"].append(sim.data.actuator_force.copy())
+            if keep_qpos:
+                qpos.append(sim.data.qpos.copy())
+        zmp_tick = zmp_sum / n_zmp if n_zmp else np.full(2, np.nan)
+    return WalkRun(
+        settings=s,
+        plan=plan,
+        plan_s=ctrl.plan_s,
+        actuated=sim.actuated,
+        torque_limits=sim.torque_limits,
+        t=np.array(rows["t"]),
+        q=np.array(rows["q"]),
+        com=np.array(rows["com"]),
+        zmp=np.array(rows["zmp"]),
+        forces=np.array(rows["forces"]),
+        sole_pos=np.array(rows["sole"]),
+        sole_pose=np.array(rows["pose"]),
+        polygon_margin=np.array(rows["margin"]),
+        joint_speed=np.array(rows["speed"]),
+        torque=np.array(rows["tau"]),
+        tick_t=np.array(tk["t"]),
+        q_ref=np.array(tk["q"]),
+        com_plan=np.array(tk["plan"]),
+        com_cmd=np.array(tk["cmd"]),
+        com_ref=np.array(tk["ref"]),
+        dcm_plan=np.array(tk["dplan"]),
+        dcm_meas=np.array(tk["dmeas"]),
+        zmp_plan=np.array(tk["zplan"]),
+        control_s=np.array(tk["ms"]),
+        qp_ok=np.array(tk["ok"]),
+        base_height0=float(ctrl.q0[2]),
+        other_contacts=sorted(others),
+        qpos=np.array(qpos) if keep_qpos else None,
+    )
