@@ -72,13 +72,15 @@ class WalkSettings:
     turn_deg: float = 0.0
     step_duration: float = 0.9
     double_support: float = 0.3
+    apex_time: float = 0.8
     settle: float = 0.5
     rate: float = 100.0
     model: str = "iCubGazeboV2_5"
     com_cost: float = 100.0
     com_gain: float = 0.3
     velocity_feedforward: bool = True
-    chest_cost: float = 0.1
+    chest_cost: float = 1.0
+    pelvis_cost: float = 10.0
     posture_cost: float = 0.01
     limit_gain: float = 0.2
     feedforward: bool = True
@@ -97,7 +99,10 @@ class WalkSettings:
 
     def params(self) -> walking.WalkParams:
         return walking.WalkParams(
-            step_length=self.step_length, step_duration=self.step_duration, double_support=self.double_support
+            step_length=self.step_length,
+            step_duration=self.step_duration,
+            double_support=self.double_support,
+            apex_time=self.apex_time,
         )
 
 
@@ -179,6 +184,7 @@ class _Controller:
         self.plan = walk_plan(tree, q, s)
         self.plan_s = time.perf_counter() - t0
         self.R_chest0 = tree.fk(q, "chest")[:3, :3]
+        self.R_pelvis0 = tree.fk(q, "root_link")[:3, :3]
         self.yaw0 = 0.5 * (walking.yaw_of(self.plan.left[0]) + walking.yaw_of(self.plan.right[0]))
         self.dcm_error = np.zeros(2)
         self.offset = np.zeros(2)  # [m] the stabilizer's shift of the CoM target
@@ -216,12 +222,14 @@ class _Controller:
             # so that a CoM on the plan stays on it: c + g (target - c) = c + g e + v dt
             target += plan.com_vel[j] * dt * (1.0 - s.com_gain) / s.com_gain
         yaw = 0.5 * (walking.yaw_of(plan.left[j]) + walking.yaw_of(plan.right[j])) - self.yaw0
-        T_chest = np.eye(4)
+        T_chest, T_pelvis = np.eye(4), np.eye(4)
         T_chest[:3, :3] = _yaw_rotation(yaw) @ self.R_chest0
-        c = s.chest_cost
+        T_pelvis[:3, :3] = _yaw_rotation(yaw) @ self.R_pelvis0
+        c, b = s.chest_cost, s.pelvis_cost
         tasks = [
             wb.ComTask(target, cost=s.com_cost, gain=s.com_gain),
             wb.FrameTask("chest", T_chest, weights=[0, 0, 0, c, c, c], gain=s.com_gain),
+            wb.FrameTask("root_link", T_pelvis, weights=[0, 0, 0, b, b, b], gain=s.com_gain),
             wb.PostureTask(self.q0, s.posture_cost),
         ]
         hard = [wb.FrameTask("l_sole", plan.left[j]), wb.FrameTask("r_sole", plan.right[j])]
