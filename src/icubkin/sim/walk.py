@@ -72,7 +72,7 @@ class WalkSettings:
     turn_deg: float = 0.0
     step_duration: float = 0.9
     double_support: float = 0.3
-    apex_time: float = 0.8
+    apex_time: float = 0.5
     settle: float = 0.5
     rate: float = 100.0
     model: str = "iCubGazeboV2_5"
@@ -86,16 +86,19 @@ class WalkSettings:
     feedforward: bool = True
     ff_filter: float = 0.1
     velocity_servo: bool = True
-    dcm_gain: float = 0.5
+    dcm_gain: float = 1.0
     dcm_filter: float = 0.3
     zmp_gain: float = 0.0
     com_fb_gain: float = 0.0
     feedback_clip: float = 0.03
+    force_gain: float = 0.0
+    force_leak: float = 1.0
+    force_clip: float = 0.005
 
     def without_feedback(self) -> WalkSettings:
         """These settings with the stabilizer switched off (the load feedforward stays: it is no
         feedback on the CoM but the servos' gravity compensation)."""
-        return replace(self, dcm_gain=0.0, zmp_gain=0.0, com_fb_gain=0.0)
+        return replace(self, dcm_gain=0.0, zmp_gain=0.0, com_fb_gain=0.0, force_gain=0.0)
 
     def params(self) -> walking.WalkParams:
         return walking.WalkParams(
@@ -188,6 +191,7 @@ class _Controller:
         self.yaw0 = 0.5 * (walking.yaw_of(self.plan.left[0]) + walking.yaw_of(self.plan.right[0]))
         self.dcm_error = np.zeros(2)
         self.offset = np.zeros(2)  # [m] the stabilizer's shift of the CoM target
+        self.dz = 0.0  # [m] the force difference control's sole height difference, right minus left
 
     def stabilize(self, i: int, dcm_meas, zmp_meas, com_meas, forces, dt: float) -> None:
         """The stabilizer's CoM shift after tick ``i``: the ZMP-CoM controller of walking-controllers
@@ -202,6 +206,15 @@ class _Controller:
             if s.com_fb_gain:
                 rate += s.com_fb_gain * (plan.com[k, :2] - com_meas[:2])
             self.offset = np.clip(self.offset + dt * rate, -s.feedback_clip, s.feedback_clip)
+        if s.force_gain > 0.0 and plan.contact[k].all():
+            # the right sole's planned share of the weight: where the planned ZMP lies between the soles
+            a, b = plan.left[k][:2, 3], plan.right[k][:2, 3]
+            share = float(np.clip((plan.zmp[k] - a) @ (b - a) / ((b - a) @ (b - a)), 0.0, 1.0))
+            error = forces[1, 2] - share * (forces[0, 2] + forces[1, 2])
+            self.dz += dt * (s.force_gain * error - self.dz / s.force_leak)
+        else:
+            self.dz -= dt * self.dz / s.force_leak
+        self.dz = float(np.clip(self.dz, -s.force_clip, s.force_clip))
 
     def targets(self, i: int) -> int:
         return min(i + 1, len(self.plan) - 1)
@@ -232,7 +245,10 @@ class _Controller:
             wb.FrameTask("root_link", T_pelvis, weights=[0, 0, 0, b, b, b], gain=s.com_gain),
             wb.PostureTask(self.q0, s.posture_cost),
         ]
-        hard = [wb.FrameTask("l_sole", plan.left[j]), wb.FrameTask("r_sole", plan.right[j])]
+        T_l, T_r = plan.left[j].copy(), plan.right[j].copy()
+        T_l[2, 3] -= 0.5 * self.dz
+        T_r[2, 3] += 0.5 * self.dz
+        hard = [wb.FrameTask("l_sole", T_l), wb.FrameTask("r_sole", T_r)]
         info = self.solver.step_info(self.q, tasks, dt, hard=hard)
         self.q = self.solver.integrate(self.q, info.v, dt)
         return com_cmd, info.ok
