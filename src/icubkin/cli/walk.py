@@ -48,7 +48,7 @@ def _walk(args) -> int:
     non_negative(abs(settings.step_length), "--step-length")
     if args.no_feedback:
         settings = settings.without_feedback()
-    official = sim.OfficialSim(settings.model)
+    official = walk.walk_sim(settings)
     t0 = time.perf_counter()
     run = walk.run_walk(settings, keep_qpos=not args.no_render, sim=official)
     s = walk_report.summary(run, wall_s=time.perf_counter() - t0)

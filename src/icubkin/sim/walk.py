@@ -45,9 +45,9 @@ from .. import wholebody as wb
 from ..robots.icub.official import icub_urdf_model
 from ..robots.icub.poses import standing_q
 from .balance import SOLE_CLEARANCE, _sole_sample
-from .official_sim import SOLE_GEOMS, OfficialSim
+from .official_sim import SOLE_GEOMS, OfficialSim, ServoSettings
 
-__all__ = ["WalkSettings", "WalkRun", "run_walk", "walk_plan"]
+__all__ = ["WalkSettings", "WalkRun", "run_walk", "walk_plan", "walk_sim"]
 
 
 @dataclass(frozen=True)
@@ -73,6 +73,7 @@ class WalkSettings:
     step_duration: float = 0.9
     double_support: float = 0.3
     apex_time: float = 0.5
+    zmp_offset: tuple[float, float] = (0.0265, -0.005)
     settle: float = 0.5
     rate: float = 100.0
     model: str = "iCubGazeboV2_5"
@@ -86,6 +87,7 @@ class WalkSettings:
     feedforward: bool = True
     ff_filter: float = 0.1
     velocity_servo: bool = True
+    leg_kv: float = 100.0
     dcm_gain: float = 1.0
     dcm_filter: float = 0.3
     zmp_gain: float = 0.0
@@ -106,6 +108,7 @@ class WalkSettings:
             step_duration=self.step_duration,
             double_support=self.double_support,
             apex_time=self.apex_time,
+            zmp_offset=self.zmp_offset,
         )
 
 
@@ -153,6 +156,13 @@ class WalkRun:
     base_height0: float
     other_contacts: list[str] = field(default_factory=list)
     qpos: np.ndarray | None = None
+
+
+def walk_sim(s: WalkSettings) -> OfficialSim:
+    """The simulation a walk runs in: :class:`OfficialSim` with the leg servos' damping
+    :attr:`WalkSettings.leg_kv` (the other servo values are :class:`ServoSettings`')."""
+    base = ServoSettings()
+    return OfficialSim(s.model, ServoSettings(kv={**base.kv, "leg": s.leg_kv}))
 
 
 def walk_plan(tree, q0: np.ndarray, s: WalkSettings) -> walking.WalkPlan:
@@ -263,9 +273,11 @@ def _measured_dcm(sim: OfficialSim, omega: float) -> np.ndarray:
 
 
 def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, sim=None) -> WalkRun:
-    """Walk the plan of ``settings`` in MuJoCo and return the log (``keep_qpos`` keeps MuJoCo's states)."""
+    """Walk the plan of ``settings`` in MuJoCo and return the log (``keep_qpos`` keeps MuJoCo's states).
+
+    ``sim``: the simulation to walk in, used as it is (default :func:`walk_sim`)."""
     s = settings or WalkSettings()
-    sim = sim or OfficialSim(s.model)
+    sim = sim or walk_sim(s)
     ctrl = _Controller(sim, s)
     plan = ctrl.plan
     sim.set_q(ctrl.q0)
