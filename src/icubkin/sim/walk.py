@@ -17,16 +17,18 @@ Each 10 ms tick ``i`` solves one QP towards the plan's sample ``i + 1``:
   legitimately leave the stance sole (the ZMP must stay inside, not the CoM);
 - soft tasks: the CoM at the plan's (weight :attr:`WalkSettings.com_cost`, gain
   :attr:`~WalkSettings.com_gain`) with the planned CoM velocity as a velocity feedforward; the
-  chest's orientation upright and facing the feet's mean heading; a posture task towards the
-  standing pose.
+  chest's and the pelvis's orientation upright and facing the feet's mean heading (without the
+  pelvis task the reference rolled its pelvis 14 deg to shift the CoM, and the angular momentum
+  swung the ZMP to the soles' edges); a posture task towards the standing pose.
 
-Two force loops as in the balance run: the **load feedforward** (each servo adds the torque that
-holds its present load, :meth:`OfficialSim.load_torques`, low-passed) and, optionally, nothing
-else on the feet. One named, switchable feedback on the measured state, the **DCM stabilizer**
-(:attr:`WalkSettings.dcm_gain`): the CoM task's target moves by ``k (xi_plan - xi_measured)``
-(the horizontal DCM ``xi = c + c' / omega``, measured from MuJoCo's CoM and its velocity, low-
-passed :attr:`~WalkSettings.dcm_filter`), clipped to :attr:`~WalkSettings.dcm_clip`. See
-docs/walking.md for its effect.
+The servos get two feedforward torques: the **load feedforward** of the balance run (the torque
+that holds each joint's present load, :meth:`OfficialSim.load_torques`, low-passed) and the
+**speed feedforward** ``kv qdot_ref`` (the servos' damping then acts on the speed error instead of
+the speed: without it a leg lags its target by ``kv / kp``). One named, switchable feedback on
+the measured state, the **DCM stabilizer** (:attr:`WalkSettings.dcm_gain`): the CoM task's
+target moves by ``k (xi_plan - xi_measured)`` (the horizontal DCM ``xi = c + c' / omega``,
+measured from MuJoCo's CoM and CoM velocity, low-passed :attr:`~WalkSettings.dcm_filter`),
+clipped to :attr:`~WalkSettings.feedback_clip`. docs/walking.md shows its effect.
 
 World frame: z up, the floor z = 0 (the reference robot is raised :data:`.balance.SOLE_CLEARANCE`
 so the sole boxes' bottoms lie on it), the robot faces -x. Units SI.
@@ -56,15 +58,32 @@ class WalkSettings:
 
     The walk: ``steps``, ``step_length`` [m] (between consecutive footprints), ``turn_deg`` (the
     heading change of the whole walk: ``turn_deg / (steps - 1)`` per step, the last step closing
-    the feet), ``step_duration`` and ``double_support`` [s]; the other pattern parameters are
-    :class:`~icubkin.walking.WalkParams`' defaults. ``settle`` [s]: simulated after the plan ends.
+    the feet), ``step_duration`` and ``double_support`` [s], ``apex_time`` (the swing sole's apex
+    as a fraction of the swing: 0.5, not walking-controllers' 0.8, lands the foot at a third of the
+    descent speed) and ``zmp_offset`` (forward, inward) [m] from the sole frame (the centre of the
+    sole's contact box, 36 mm from every edge, instead of walking-controllers' (0.03, 0.005), 26 mm
+    from the inner edge); the other pattern parameters are :class:`~icubkin.walking.WalkParams`'
+    defaults. ``settle`` [s]: simulated after the plan ends.
 
-    The controller: ``rate`` [Hz]; the CoM task's ``com_cost`` (horizontal and vertical) and
-    ``com_gain`` (the fraction of the error corrected per tick), ``velocity_feedforward`` (add the
-    planned CoM velocity); ``chest_cost`` (orientation of the chest); ``posture_cost``;
-    ``limit_gain`` (the joint limits' approach gain); ``feedforward``/``ff_filter`` the load
-    feedforward and its low-pass (per physics step); ``dcm_gain`` (0 switches the DCM stabilizer
-    off), ``dcm_filter`` (per tick), ``dcm_clip`` [m].
+    The IK (:class:`~icubkin.wholebody.WholeBody`, one QP per tick at ``rate`` [Hz]): the CoM
+    task's weight ``com_cost`` and ``com_gain`` (the fraction of the error corrected per tick, as
+    in the balance run), ``velocity_feedforward`` (the planned CoM velocity added, so that a CoM on
+    the plan stays on it); the chest's and the pelvis's (``root_link``) orientation, upright and
+    facing the feet's mean heading, ``chest_cost``, ``pelvis_cost``; ``posture_cost`` (towards the
+    standing pose); ``limit_gain`` (the joint limits' approach gain).
+
+    The servos: ``feedforward``/``ff_filter`` the load feedforward and its low-pass (per physics
+    step); ``velocity_servo`` adds ``kv qdot_ref`` (the reference's joint speed over the tick), so
+    that the servos' damping acts on the speed error; ``leg_kv`` [N m s/rad] the leg servos' damping
+    (:func:`walk_sim`).
+
+    The stabilizer (the feedback on the measured state, :meth:`without_feedback` switches it off):
+    ``dcm_gain`` ``k`` of the DCM term ``k (xi_plan - xi)`` added to the CoM target, the measured DCM
+    low-passed by ``dcm_filter`` per tick; ``zmp_gain`` [1/s] and ``com_fb_gain`` [1/s] of the
+    ZMP-CoM controller (off by default: no better here); ``feedback_clip`` [m] bounds the shift.
+    ``force_gain`` [m/(N s)], ``force_leak`` [s], ``force_clip`` [m]: the balance run's foot force
+    difference control in double support (off by default: at 3e-4 it lifted a foot in the 0.3 s
+    double supports and the ZMP margin got worse).
     """
 
     steps: int = 10

@@ -28,7 +28,6 @@ Definitions (world frame, SI units; "in contact" = the floor's vertical force on
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -302,7 +301,11 @@ def plot_walk(run: WalkRun, summary_: dict | None = None):
     ax.plot(p.t, p.margin * 1e3, "--", color="tab:orange", lw=0.8, label="planned")
     ax.axhline(10, color="tab:red", ls="--", lw=1, label="goal 10 mm")
     m = s["min_zmp_margin_m"]
-    ax.set(xlabel="t [s]", ylabel="[mm]", title=f"Measured ZMP margin (min {m * 1e3 if m is not None else float('nan'):.1f} mm)")
+    ax.set(
+        xlabel="t [s]",
+        ylabel="[mm]",
+        title=f"Measured ZMP margin (min {m * 1e3 if m is not None else float('nan'):.1f} mm)",
+    )
     ax.legend(fontsize=7)
     failed = [k for k, g in s["goals"].items() if not g["passed"]]
     verdict = "goals met" if not failed else "MISSED: " + ", ".join(failed)
@@ -327,7 +330,3 @@ def render_walk(sim, run: WalkRun, path, fps: float = 10.0, speed: float = 1.0, 
         sim.mujoco.mj_forward(sim.model, sim.data)
         frames.append(sim.render(*size))
     return save_gif(frames, path, fps)
-
-
-def dumps(summary_: dict) -> str:
-    return json.dumps(summary_, indent=2)
