@@ -63,14 +63,16 @@ class WalkSettings:
     descent speed) and ``zmp_offset`` (forward, inward) [m] from the sole frame (the centre of the
     sole's contact box, 36 mm from every edge, instead of walking-controllers' (0.03, 0.005), 26 mm
     from the inner edge); the other pattern parameters are :class:`~icubkin.walking.WalkParams`'
-    defaults. ``settle`` [s]: simulated after the plan ends.
+    defaults; ``width`` [m] between the sole frames (:attr:`step_width`). ``settle`` [s]: simulated
+    after the plan ends.
 
     The IK (:class:`~icubkin.wholebody.WholeBody`, one QP per tick at ``rate`` [Hz]): the CoM
     task's weight ``com_cost`` and ``com_gain`` (the fraction of the error corrected per tick, as
     in the balance run), ``velocity_feedforward`` (the planned CoM velocity added, so that a CoM on
     the plan stays on it); the chest's and the pelvis's (``root_link``) orientation, upright and
     facing the feet's mean heading, ``chest_cost``, ``pelvis_cost``; ``posture_cost`` (towards the
-    standing pose); ``limit_gain`` (the joint limits' approach gain).
+    standing pose); ``limit_gain`` and ``collision_gain`` (the joint limits' and the self-collision
+    capsules' approach gains).
 
     The servos: ``feedforward``/``ff_filter`` the load feedforward and its low-pass (per physics
     step); ``velocity_servo`` adds ``kv qdot_ref`` (the reference's joint speed over the tick), so
@@ -93,6 +95,7 @@ class WalkSettings:
     double_support: float = 0.3
     apex_time: float = 0.5
     zmp_offset: tuple[float, float] = (0.0265, -0.005)
+    width: float | None = None
     settle: float = 0.5
     rate: float = 100.0
     model: str = "iCubGazeboV2_5"
@@ -103,6 +106,7 @@ class WalkSettings:
     pelvis_cost: float = 10.0
     posture_cost: float = 0.01
     limit_gain: float = 0.2
+    collision_gain: float = 0.85
     feedforward: bool = True
     ff_filter: float = 0.1
     velocity_servo: bool = True
@@ -128,7 +132,17 @@ class WalkSettings:
             double_support=self.double_support,
             apex_time=self.apex_time,
             zmp_offset=self.zmp_offset,
+            width=self.step_width,
         )
+
+    @property
+    def step_width(self) -> float:
+        """[m] :attr:`width`, or by default walking-controllers' 0.16 straight and 0.18 when turning
+        (at 0.16 the reference's thighs reach the 5 mm capsule distance as the hips turn, and the
+        IK then swings a knee at 4 rad/s to keep both soles on their footprints)."""
+        if self.width is not None:
+            return self.width
+        return 0.18 if self.turn_deg else 0.16
 
 
 @dataclass
@@ -207,7 +221,7 @@ class _Controller:
     def __init__(self, sim: OfficialSim, s: WalkSettings):
         tree = sim.tree
         geometry = icub_urdf_model(s.model, floating_base=True).geometry or {}
-        avoid = wb.CollisionAvoidance(wb.fit_capsules(geometry))
+        avoid = wb.CollisionAvoidance(wb.fit_capsules(geometry), gain=s.collision_gain)
         self.solver = wb.WholeBody(tree, [avoid], limit_gain=s.limit_gain)
         q = standing_q(tree)
         q[2] += SOLE_CLEARANCE

@@ -181,6 +181,7 @@ def summary(run: WalkRun, wall_s: float | None = None) -> dict:
             "turn_deg": s.turn_deg,
             "step_duration_s": s.step_duration,
             "double_support_s": s.double_support,
+            "width_m": s.step_width,
         },
         "feedback": {
             "zmp_gain": s.zmp_gain,
