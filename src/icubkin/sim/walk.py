@@ -158,7 +158,9 @@ class WalkRun:
     target (plan plus feedback), ``com_ref`` (T, 3) the reference robot's CoM, ``dcm_plan``,
     ``dcm_meas`` (T, 2), ``zmp_plan`` (T, 2), ``control_s`` (T,) the controller's time per tick
     [s], ``qp_ok`` (T,). ``plan`` the :class:`~icubkin.walking.WalkPlan`, ``plan_s`` its
-    computation time [s]; ``base_height0`` [m]; ``other_contacts``; ``qpos`` MuJoCo's states (to render).
+    computation time [s]; ``base_height0`` [m]; ``other_contacts`` the bodies other than the soles
+    that touched the floor, ``other_contact_t`` [s] the first such touch (None: none); ``qpos``
+    MuJoCo's states (to render).
     """
 
     settings: WalkSettings
@@ -188,6 +190,7 @@ class WalkRun:
     qp_ok: np.ndarray
     base_height0: float
     other_contacts: list[str] = field(default_factory=list)
+    other_contact_t: float | None = None
     qpos: np.ndarray | None = None
 
 
@@ -322,6 +325,7 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
     rows: dict[str, list] = {k: [] for k in keys}
     tk: dict[str, list] = {k: [] for k in ("t", "q", "plan", "cmd", "ref", "dplan", "dmeas", "zplan", "ms", "ok")}
     qpos, others = [], set()
+    other_t = None
     ff = np.zeros(len(sim.actuated))
     cols = sim.tree.columns(list(sim.actuated))
     kv = np.array([sim.servos.kv[sim.servos.group(n)] for n in sim.actuated])
@@ -354,6 +358,8 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
             sim.command_q(target, (ff if s.feedforward else 0.0) + tau_v)
             sim.step()
             zmp, forces, centres, margin, oth = _sole_sample(sim, soles)
+            if oth and not others:
+                other_t = sim.time
             others.update(oth)
             if np.all(np.isfinite(zmp)):
                 zmp_sum += zmp
@@ -399,5 +405,6 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
         qp_ok=np.array(tk["ok"]),
         base_height0=float(ctrl.q0[2]),
         other_contacts=sorted(others),
+        other_contact_t=other_t,
         qpos=np.array(qpos) if keep_qpos else None,
     )

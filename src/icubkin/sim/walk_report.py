@@ -70,9 +70,13 @@ def _yaw(T: np.ndarray) -> float:
 
 
 def fall_time(run: WalkRun) -> float | None:
-    """[s] when the base first went below :data:`FALL_HEIGHT` of its standing height (None: never)."""
+    """[s] when the robot fell (None: never): the base first below :data:`FALL_HEIGHT` of its
+    standing height, or a body other than the soles first on the floor, whichever came first."""
     low = np.flatnonzero(run.q[:, 2] < FALL_HEIGHT * run.base_height0)
-    return float(run.t[low[0]]) if len(low) else None
+    times = [float(run.t[low[0]])] if len(low) else []
+    if run.other_contacts:
+        times.append(run.other_contact_t if run.other_contact_t is not None else float(run.t[0]))
+    return min(times) if times else None
 
 
 def steps_completed(run: WalkRun) -> int:
@@ -90,7 +94,7 @@ def landing_errors(run: WalkRun) -> list[float]:
     for step in run.plan.steps:
         side = 0 if step.side == "l" else 1
         t_check = step.t_end + window
-        if t_check > run.t[-1] or (t_fall is not None and t_fall <= t_check) or run.other_contacts:
+        if t_check > run.t[-1] or (t_fall is not None and t_fall <= t_check):
             break
         swing = (run.t > step.t_start) & (run.t < step.t_end)
         after = np.flatnonzero((run.t >= step.t_end - LANDING_EARLY) & (run.t <= t_check) & contact[:, side])
