@@ -76,8 +76,11 @@ class WalkSettings:
 
     The servos: ``feedforward``/``ff_filter`` the load feedforward and its low-pass (per physics
     step); ``velocity_servo`` adds ``kv qdot_ref`` (the reference's joint speed over the tick), so
-    that the servos' damping acts on the speed error; ``leg_kv`` [N m s/rad] the leg servos' damping
-    (:func:`walk_sim`).
+    that the servos' damping acts on the speed error; ``hermite``: the targets between two ticks
+    follow a cubic whose position and speed are continuous at the ticks (to second order; else a
+    linear ramp, whose speed steps at every tick: kv times the step shook the stance sole at 100 Hz,
+    +-60 N); ``leg_kv`` [N m s/rad] the leg servos' damping (:func:`walk_sim`).
+    ``initial_double_support`` [s]: before the first lift-off.
 
     The stabilizer (the feedback on the measured state, :meth:`without_feedback` switches it off):
     ``dcm_gain`` ``k`` of the DCM term ``k (xi_plan - xi)`` added to the CoM target, the measured DCM
@@ -96,6 +99,7 @@ class WalkSettings:
     apex_time: float = 0.5
     zmp_offset: tuple[float, float] = (0.0265, -0.005)
     width: float | None = None
+    initial_double_support: float = 0.8
     settle: float = 0.5
     rate: float = 100.0
     model: str = "iCubGazeboV2_5"
@@ -110,6 +114,7 @@ class WalkSettings:
     feedforward: bool = True
     ff_filter: float = 0.1
     velocity_servo: bool = True
+    hermite: bool = True
     leg_kv: float = 100.0
     dcm_gain: float = 1.0
     dcm_filter: float = 0.3
@@ -133,6 +138,7 @@ class WalkSettings:
             apex_time=self.apex_time,
             zmp_offset=self.zmp_offset,
             width=self.step_width,
+            initial_double_support=self.initial_double_support,
         )
 
     @property
@@ -329,6 +335,7 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
     ff = np.zeros(len(sim.actuated))
     cols = sim.tree.columns(list(sim.actuated))
     kv = np.array([sim.servos.kv[sim.servos.group(n)] for n in sim.actuated])
+    v_last = np.zeros(sim.tree.nq)  # [rad/s] the previous tick's reference speed
     zmp_tick, forces = np.full(2, np.nan), np.zeros((2, 3))
     for i in range(n_ticks):
         previous = ctrl.q.copy()
@@ -350,11 +357,28 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
         zmp_sum, n_zmp = np.zeros(2), 0
         # the servos' damping acts on the joint speed, not on its error: without the reference's speed
         # (kv qdot_ref as a torque) a leg lags its target by kv / kp = 67 ms (the swing foot lands late)
-        tau_v = kv * (ctrl.q - previous)[cols] / dt if s.velocity_servo else 0.0
+        v_tick = (ctrl.q - previous) / dt
+        if s.hermite:
+            # a cubic from (previous, mean of the last two ticks' speeds) to (q, this tick's speed
+            # extrapolated): position and speed continuous at the ticks to second order
+            m0, m1 = 0.5 * (v_last + v_tick) * dt, (1.5 * v_tick - 0.5 * v_last) * dt
         for k in range(substeps):
             if s.feedforward:
                 ff = (1.0 - s.ff_filter) * ff + s.ff_filter * sim.load_torques()
-            target = previous + (k + 1) / substeps * (ctrl.q - previous)
+            a = (k + 1) / substeps
+            if s.hermite:
+                target = (
+                    (2 * a**3 - 3 * a**2 + 1) * previous
+                    + (a**3 - 2 * a**2 + a) * m0
+                    + (3 * a**2 - 2 * a**3) * ctrl.q
+                    + (a**3 - a**2) * m1
+                )
+                speed = (
+                    (6 * a**2 - 6 * a) * (previous - ctrl.q) + (3 * a**2 - 4 * a + 1) * m0 + (3 * a**2 - 2 * a) * m1
+                ) / dt
+            else:
+                target, speed = previous + a * (ctrl.q - previous), v_tick
+            tau_v = kv * speed[cols] if s.velocity_servo else 0.0
             sim.command_q(target, (ff if s.feedforward else 0.0) + tau_v)
             sim.step()
             zmp, forces, centres, margin, oth = _sole_sample(sim, soles)
@@ -377,6 +401,7 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
             if keep_qpos:
                 qpos.append(sim.data.qpos.copy())
         zmp_tick = zmp_sum / n_zmp if n_zmp else np.full(2, np.nan)
+        v_last = v_tick
     return WalkRun(
         settings=s,
         plan=plan,
