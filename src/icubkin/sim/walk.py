@@ -330,8 +330,9 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
     keys = ("t", "q", "com", "zmp", "forces", "sole", "pose", "margin", "speed", "tau")
     rows: dict[str, list] = {k: [] for k in keys}
     tk: dict[str, list] = {k: [] for k in ("t", "q", "plan", "cmd", "ref", "dplan", "dmeas", "zplan", "ms", "ok")}
-    qpos, others = [], set()
-    other_t = None
+    qpos: list[np.ndarray] = []
+    others: set[str] = set()
+    other_t: float | None = None
     ff = np.zeros(len(sim.actuated))
     cols = sim.tree.columns(list(sim.actuated))
     kv = np.array([sim.servos.kv[sim.servos.group(n)] for n in sim.actuated])
