@@ -219,6 +219,13 @@ def walk_plan(tree, q0: np.ndarray, s: WalkSettings) -> walking.WalkPlan:
     return walking.plan_walk(steps, p, tree.com(q0), dt=1.0 / s.rate)
 
 
+def _mean_yaw(T_a: np.ndarray, T_b: np.ndarray) -> float:
+    """[rad] the mean heading of two flat poses (a circular mean: the official iCub faces -x, where
+    the headings wrap from pi to -pi)."""
+    a, b = walking.yaw_of(T_a), walking.yaw_of(T_b)
+    return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))
+
+
 def _yaw_rotation(yaw: float) -> np.ndarray:
     c, sn = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
@@ -240,7 +247,7 @@ class _Controller:
         self.plan_s = time.perf_counter() - t0
         self.R_chest0 = tree.fk(q, "chest")[:3, :3]
         self.R_pelvis0 = tree.fk(q, "root_link")[:3, :3]
-        self.yaw0 = 0.5 * (walking.yaw_of(self.plan.left[0]) + walking.yaw_of(self.plan.right[0]))
+        self.yaw0 = _mean_yaw(self.plan.left[0], self.plan.right[0])
         self.dcm_error = np.zeros(2)
         self.offset = np.zeros(2)  # [m] the stabilizer's shift of the CoM target
         self.dz = 0.0  # [m] the force difference control's sole height difference, right minus left
@@ -248,7 +255,8 @@ class _Controller:
     def stabilize(self, i: int, dcm_meas, zmp_meas, com_meas, forces, dt: float) -> None:
         """The stabilizer's CoM shift after tick ``i``: the ZMP-CoM controller of walking-controllers
         (``c' = c'_plan - k_zmp (p_plan - p) + k_com (c_plan - c)``, integrated into the target's
-        offset) plus the DCM term ``k_dcm (xi_plan - xi)``."""
+        offset; the DCM term ``k_dcm (xi_plan - xi)`` is added in :meth:`tick`), and the foot force
+        difference control's sole height difference ``dz``."""
         s, plan = self.s, self.plan
         k = int(np.clip(i, 0, len(plan) - 1))
         if s.zmp_gain or s.com_fb_gain:
@@ -286,7 +294,7 @@ class _Controller:
             # the CoM task moves the CoM by gain * error per tick; this offset adds the plan's own motion
             # so that a CoM on the plan stays on it: c + g (target - c) = c + g e + v dt
             target += plan.com_vel[j] * dt * (1.0 - s.com_gain) / s.com_gain
-        yaw = 0.5 * (walking.yaw_of(plan.left[j]) + walking.yaw_of(plan.right[j])) - self.yaw0
+        yaw = _mean_yaw(plan.left[j], plan.right[j]) - self.yaw0
         T_chest, T_pelvis = np.eye(4), np.eye(4)
         T_chest[:3, :3] = _yaw_rotation(yaw) @ self.R_chest0
         T_pelvis[:3, :3] = _yaw_rotation(yaw) @ self.R_pelvis0

@@ -61,8 +61,10 @@ def _box_centre(run: WalkRun, side: int, T: np.ndarray) -> np.ndarray:
 
 
 def _heading(run: WalkRun) -> np.ndarray:
-    yaw = 0.5 * (_yaw(run.plan.left[0]) + _yaw(run.plan.right[0]))
-    return np.array([math.cos(yaw), math.sin(yaw)])
+    """The initial feet's mean heading (2,), a unit vector on the floor."""
+    a, b = _yaw(run.plan.left[0]), _yaw(run.plan.right[0])
+    h = np.array([math.cos(a) + math.cos(b), math.sin(a) + math.sin(b)])
+    return h / np.linalg.norm(h)
 
 
 def _yaw(T: np.ndarray) -> float:
