@@ -35,7 +35,16 @@ from ..robots.icub.official import icub_urdf_model
 from ..robots.icub.poses import standing_q
 from .official_sim import SOLE_GEOMS, OfficialSim
 
-__all__ = ["BalanceSettings", "BalanceRun", "Phase", "run_balance", "script", "minimum_jerk"]
+__all__ = [
+    "BalanceSettings",
+    "BalanceRun",
+    "Phase",
+    "run_balance",
+    "script",
+    "minimum_jerk",
+    "sole_sample",
+    "short_settings",
+]
 
 FORWARD = np.array([-1.0, 0.0, 0.0])  # the robot's facing direction in the world frame
 CONTACT_N = 10.0  # [N] a sole carrying less is not in contact (3 % of the robot's weight)
@@ -326,7 +335,7 @@ class _Controller:
         }
 
 
-def _sole_sample(sim: OfficialSim, soles: dict):
+def sole_sample(sim: OfficialSim, soles: dict):
     """ZMP (2,), per-foot total forces (2, 3), sole centres (2, 3), margin, other contacts at this instant."""
     contacts, others = sim.contacts()
     forces = np.zeros((2, 3))
@@ -392,7 +401,7 @@ def run_balance(settings: BalanceSettings | None = None, *, keep_qpos: bool = Fa
                 target = previous + (j + 1) / substeps * (ctrl.q - previous)
                 sim.command_q(target, ff if settings.feedforward else None)
                 sim.step()
-                zmp, forces, centres, margin, oth = _sole_sample(sim, soles)
+                zmp, forces, centres, margin, oth = sole_sample(sim, soles)
                 others.update(oth)
                 rows["t"].append(sim.time)
                 rows["q"].append(sim.q())

@@ -46,7 +46,7 @@ from .. import walking
 from .. import wholebody as wb
 from ..robots.icub.official import icub_urdf_model
 from ..robots.icub.poses import standing_q
-from .balance import SOLE_CLEARANCE, _sole_sample
+from .balance import SOLE_CLEARANCE, sole_sample
 from .official_sim import SOLE_GEOMS, OfficialSim, ServoSettings
 
 __all__ = ["WalkSettings", "WalkRun", "run_walk", "walk_plan", "walk_sim"]
@@ -390,7 +390,7 @@ def run_walk(settings: WalkSettings | None = None, *, keep_qpos: bool = False, s
             tau_v = kv * speed[cols] if s.velocity_servo else 0.0
             sim.command_q(target, (ff if s.feedforward else 0.0) + tau_v)
             sim.step()
-            zmp, forces, centres, margin, oth = _sole_sample(sim, soles)
+            zmp, forces, centres, margin, oth = sole_sample(sim, soles)
             if oth and not others:
                 other_t = sim.time
             others.update(oth)
