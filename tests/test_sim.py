@@ -323,3 +323,19 @@ def test_mujoco_imported_first_without_a_display_renders_nothing_and_says_why():
     lines = r.stdout.strip().splitlines()
     assert lines[0] == "disable"
     assert lines[1].startswith("refused:") and "imported before icubkin" in lines[1] and "MUJOCO_GL=egl" in lines[1]
+
+
+def test_no_test_imports_mujoco_itself():
+    """A test that imports MuJoCo itself (an import statement, or pytest's importorskip of it) before icubkin has chosen
+    the GL backend leaves its pytest worker on GLFW without a display: every later rendering test in
+    that worker fails (or GLFW aborts the worker). Tests go through ``icubkin.sim.import_mujoco``."""
+    import re
+    from pathlib import Path
+
+    bad = []
+    for f in sorted(Path(__file__).parent.glob("test_*.py")):
+        for k, line in enumerate(f.read_text().splitlines(), 1):
+            code = line.split("#", 1)[0]
+            if re.search(r"importorskip\(\s*[\"']mujoco|^\s*import mujoco\b|^\s*from mujoco\b", code):
+                bad.append(f"{f.name}:{k}: {line.strip()}")
+    assert not bad, bad

@@ -3,13 +3,15 @@ whose summary agrees with its own log, and ``icubkin walk`` writing its files.""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-pytest.importorskip("mujoco")
+if importlib.util.find_spec("mujoco") is None:  # never importorskip: MuJoCo must be imported by icubkin,
+    pytest.skip("MuJoCo is not installed", allow_module_level=True)  # after it has chosen the GL backend
 pytest.importorskip("icub_models")
 
 from icubkin.cli.main import main  # noqa: E402

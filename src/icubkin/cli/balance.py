@@ -11,8 +11,7 @@ from __future__ import annotations
 import json
 import time
 
-from ..errors import IcubkinError
-from .common import add_command, add_json, out_dir
+from .common import add_command, add_json, out_dir, write_outputs
 
 EXAMPLES = [
     "balance --out out/balance",
@@ -33,19 +32,16 @@ def _balance(args) -> int:
     t0 = time.perf_counter()
     run = balance.run_balance(settings, keep_qpos=not args.no_render, sim=official)
     s = balance_report.summary(run, wall_s=time.perf_counter() - t0)
-    files = {}
-    try:
-        files["log"] = balance_report.save_log(run, out / "balance_log.npz")
-        fig = balance_report.plot_balance(run, s)
-        fig.savefig(out / "balance.png", dpi=110)
-        files["plot"] = out / "balance.png"
-        if not args.no_render:
-            files["animation"] = balance_report.render_balance(official, run, out / "balance.gif")
-            files["stills"] = balance_report.render_stills(official, run, out / "balance_stills.png")
-        s["files"] = {k: str(v) for k, v in files.items()}
-        balance_report.write_summary(s, out / "summary.json")
-    except OSError as exc:
-        raise IcubkinError(f"cannot write into {out}: {exc.strerror or exc}") from None
+
+    def plot():
+        balance_report.plot_balance(run, s).savefig(out / "balance.png", dpi=110)
+        return out / "balance.png"
+
+    makers = {"log": lambda: balance_report.save_log(run, out / "balance_log.npz"), "plot": plot}
+    if not args.no_render:
+        makers["animation"] = lambda: balance_report.render_balance(official, run, out / "balance.gif")
+        makers["stills"] = lambda: balance_report.render_stills(official, run, out / "balance_stills.png")
+    write_outputs(out, s, makers)
     if args.json:
         print(json.dumps(s, indent=2))
     else:

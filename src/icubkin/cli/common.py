@@ -13,7 +13,8 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+import json
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -79,6 +80,17 @@ def out_dir(path) -> Path:
     except OSError as exc:
         raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
     return out
+
+
+def write_outputs(out: Path, summary: dict, makers: Mapping[str, Callable[[], object]]) -> dict:
+    """Run each file maker (``{name: () -> path}``), record the paths in ``summary["files"]``, write
+    ``out/summary.json``; an :class:`IcubkinError` naming the folder when a file cannot be written."""
+    try:
+        summary["files"] = {name: str(make()) for name, make in makers.items()}
+        (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    except OSError as exc:
+        raise IcubkinError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    return summary
 
 
 def add_json(p: argparse.ArgumentParser) -> None:

@@ -12,11 +12,9 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import replace
-from pathlib import Path
 
-from ..errors import IcubkinError
 from ..options import count, non_negative, positive
-from .common import add_command, add_json
+from .common import add_command, add_json, out_dir, write_outputs
 
 EXAMPLES = [
     "walk --out out/walk",
@@ -33,11 +31,7 @@ def _walk(args) -> int:
 
     if not args.no_render and sim.gl_backend() == "disable":  # fail before the run, not after it
         raise sim.rendering_error()
-    out = Path(args.out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise IcubkinError(f"cannot create {out}: {exc.strerror or exc}") from None
+    out = out_dir(args.out)
     settings = replace(
         walk.WalkSettings(),
         steps=count(args.steps, "--steps", minimum=1),
@@ -52,18 +46,15 @@ def _walk(args) -> int:
     t0 = time.perf_counter()
     run = walk.run_walk(settings, keep_qpos=not args.no_render, sim=official)
     s = walk_report.summary(run, wall_s=time.perf_counter() - t0)
-    files = {}
-    try:
-        files["log"] = walk_report.save_log(run, out / "walk_log.npz")
-        fig = walk_report.plot_walk(run, s)
-        fig.savefig(out / "walk.png", dpi=110)
-        files["plot"] = out / "walk.png"
-        if not args.no_render:
-            files["animation"] = walk_report.render_walk(official, run, out / "walk.gif")
-        s["files"] = {k: str(v) for k, v in files.items()}
-        walk_report.write_summary(s, out / "summary.json")
-    except OSError as exc:
-        raise IcubkinError(f"cannot write into {out}: {exc.strerror or exc}") from None
+
+    def plot():
+        walk_report.plot_walk(run, s).savefig(out / "walk.png", dpi=110)
+        return out / "walk.png"
+
+    makers = {"log": lambda: walk_report.save_log(run, out / "walk_log.npz"), "plot": plot}
+    if not args.no_render:
+        makers["animation"] = lambda: walk_report.render_walk(official, run, out / "walk.gif")
+    write_outputs(out, s, makers)
     if args.json:
         print(json.dumps(s, indent=2))
     else:

@@ -9,9 +9,9 @@ numpy twin :func:`icubkin.kernels.reference.solve_velocity` is the test oracle):
 computed as: ``Jw`` scaled by a power of two (exact), its rows sorted by length, LQ (``P Jw = L Q1^T``);
 then, where every singular value is certified above the thresholds, ``Q1 L^-1 P c`` or dls's damped QR
 (:mod:`icubkin.kernels._reduced`), else the Jacobi SVD of ``L^T`` (``n < 6``: of ``Jw^T``) and ``f``.
-All of it inlined into each entry point (a numba call passing a dozen arrays costs ~0.1 us of
-reference counting). Measured on the 10-joint arm, in a numba loop: about 1.1 us per call with the
-certificate, 1.8 us through the SVD, the Jacobian included.
+All of it inlined into each one-configuration entry point (a numba call passing a dozen arrays costs
+~0.1 us of reference counting); the batch kernels call it (``solve_core``). Measured on the 10-joint
+arm, in a numba loop: about 1.1 us per call with the certificate, 1.8 us through the SVD.
 
 Frames and units are the caller's: ``J`` (6, n) rows (vx, vy, vz, wx, wy, wz) in the chain's base
 frame with the tip as reference point; ``twist`` (6,) [m/s, rad/s]; ``qdot`` (n,) [rad/s].
@@ -50,10 +50,7 @@ from .jacobian import jacobian_only, jacobian_path_into
 
 PINV, WDLS, DLS = 0, 1, 2
 IDENTITY, DIAGONAL, FULL = 0, 1, 2
-OK = 0
-BAD_Q = 1  # q holds NaN or infinity
-BAD_TWIST = 2
-BAD_J = 3
+OK, BAD_Q, BAD_TWIST, BAD_J = 0, 1, 2, 3  # BAD_Q: q holds NaN or infinity
 BAD_JOINT_WEIGHTS = 4  # a diagonal joint weight is negative, NaN or infinite
 BAD_TASK_WEIGHTS = 5
 BAD_NULL = 6  # q (with null_space), q_preferred or null_weights not finite, or a negative null weight
@@ -102,7 +99,7 @@ def _weights_ok(w, mode, size):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, work):
+def solve_core_inline(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, work):
     """``qdot`` (n,) for ``J`` (6, n) and ``twist`` (6,); ``work`` holds :func:`work_size` (n) floats."""
     n = J.shape[1]
     method = flags & 3
@@ -330,6 +327,10 @@ def solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, w
     return OK
 
 
+# batches call it uninlined: inlined in their parallel loops it cost 130 s of a cold compile
+solve_core = njit(cache=True, error_model="numpy")(solve_core_inline.py_func)
+
+
 @njit(cache=True, inline="always")
 def _wx_t_twist(wx, tm, twist, W, o_c):
     """``W[o_c : o_c + 6] := Wx^T twist``."""
@@ -406,7 +407,7 @@ def solve_one(J, twist, q, extra, flags, lam, eps, gain, qdot):
             if not math.isfinite(J[i, j]):
                 return BAD_J
     wq, wx, qp, wn, info = _split(extra, flags, n)
-    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
+    return solve_core_inline(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -417,7 +418,7 @@ def ik_velocity_one(ints, geo, q, twist, extra, flags, lam, eps, gain, qdot):
     if not jacobian_only(ints, geo, q, J):
         return BAD_Q
     wq, wx, qp, wn, info = _split(extra, flags, n)
-    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
+    return solve_core_inline(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, info, np.empty(work_size(n)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -427,7 +428,7 @@ def ik_velocity_vectors_one(ints, geo, q, twist, wq, wx, qp, wn, flags, lam, eps
     J = np.empty((6, n))
     if not jacobian_only(ints, geo, q, J):
         return BAD_Q
-    return solve_core(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, wq[:0], np.empty(work_size(n)))
+    return solve_core_inline(J, twist, wq, wx, q, qp, wn, flags, lam, eps, gain, qdot, wq[:0], np.empty(work_size(n)))
 
 
 @njit(cache=True, inline="always")
