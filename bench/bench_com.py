@@ -32,9 +32,7 @@ import datetime as _dt
 import json
 import os
 import platform
-import statistics
 import sys
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -43,28 +41,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from com_refs import PinCom, max_errors, random_q  # noqa: E402
+from timing import interleaved  # noqa: E402
 
 import icubkin  # noqa: E402
 from icubkin.robots.icub.official import icub_urdf_file  # noqa: E402
 
 COM_TOL, JAC_TOL = 1e-12, 1e-10
-
-
-def _time(cases: dict, repeats: int, target_s: float) -> dict:
-    """{name: (min, median) seconds per call}, the cases interleaved round-robin."""
-    numbers = {}
-    for name, fn in cases.items():
-        fn()
-        n, t = 1, 0.0
-        while t < target_s / 4:
-            n *= 2
-            t = timeit.timeit(fn, number=n)
-        numbers[name] = max(1, int(n * target_s / max(t, 1e-9)))
-    runs: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(repeats):
-        for name, fn in cases.items():
-            runs[name].append(timeit.timeit(fn, number=numbers[name]) / numbers[name])
-    return {name: (min(r), statistics.median(r)) for name, r in runs.items()}
 
 
 def _speed(pin, report: dict, label: str, tree, ref, Q: np.ndarray, n_conf: int, repeats: int, target: float) -> None:
@@ -81,7 +63,7 @@ def _speed(pin, report: dict, label: str, tree, ref, Q: np.ndarray, n_conf: int,
         "icubkin tree.com (view)": lambda: tree.com(q),
         "icubkin tree.com_jacobian (view)": lambda: tree.com_jacobian(q),
     }
-    single = _time(cases, repeats, target)
+    single = interleaved(cases, repeats, target)
     QP = [ref.q(row) for row in Q]
 
     def pin_loop_com():
@@ -92,7 +74,7 @@ def _speed(pin, report: dict, label: str, tree, ref, Q: np.ndarray, n_conf: int,
         for x in QP:
             pin.jacobianCenterOfMass(pm, pd, x)
 
-    batch = _time(
+    batch = interleaved(
         {
             "icubkin com": lambda: icubkin.com(model, Q),
             "pinocchio centerOfMass loop": pin_loop_com,

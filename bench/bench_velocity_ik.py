@@ -34,10 +34,8 @@ import datetime as _dt
 import json
 import os
 import platform
-import statistics
 import sys
 import time
-import timeit
 from pathlib import Path
 
 import numpy as np
@@ -46,29 +44,13 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import kinematics_refs as krefs  # noqa: E402
+from timing import interleaved  # noqa: E402
 
 import icubkin  # noqa: E402
 
 LAM, EPS, ALPHA = 0.1, 1e-5, 0.25
 AGREE_TOL = 1e-9
 GOAL = 0.5  # every method's time per call / KDL wdls's
-
-
-def _time(cases: dict, repeats: int, target_s: float) -> dict:
-    """{name: (min, median) seconds per call}, the cases interleaved round-robin."""
-    numbers = {}
-    for name, fn in cases.items():
-        fn()
-        n, t = 1, 0.0
-        while t < target_s / 4:
-            n *= 2
-            t = timeit.timeit(fn, number=n)
-        numbers[name] = max(1, int(n * target_s / max(t, 1e-9)))
-    runs: dict = {name: [] for name in cases}
-    for _ in range(repeats):
-        for name, fn in cases.items():
-            runs[name].append(timeit.timeit(fn, number=numbers[name]) / numbers[name])
-    return {name: (min(r), statistics.median(r)) for name, r in runs.items()}
 
 
 class Kdl:
@@ -173,7 +155,7 @@ def main(argv=None) -> int:
 
     gc.disable()
     try:
-        single = _time(cases, repeats, target)
+        single = interleaved(cases, repeats, target)
     finally:
         gc.enable()
     base = single["KDL wdls"][0]

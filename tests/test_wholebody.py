@@ -315,3 +315,15 @@ def test_tree_integrate_forwards_to_the_whole_body_integration():
     moved = floating.integrate(q, v, 0.01)
     assert np.array_equal(moved, wb.integrate(q, v, 0.01, floating_base=True))
     assert not np.allclose(moved[:6], q[:6] + v[:6] * 0.01)  # the base moves on SE(3), not by the angle rates
+
+
+def test_a_posture_task_follows_its_moved_reference(tree, q0):
+    """Moving ``q_ref`` between steps moves the task's target (it is not cached at the first step)."""
+    task = wb.PostureTask(q0, cost=1.0)
+    solver = wb.WholeBody(tree)
+    solver.step(q0, [task], 0.01)  # the first step binds the task's rows
+    target = q0.copy()
+    target[6:] = tree.clip(q0 + 0.05)[6:]
+    task.q_ref[:] = target
+    _, r, _ = task.compute(solver.state(q0))
+    np.testing.assert_allclose(r, q0[6:] - target[6:], atol=0.0)

@@ -21,7 +21,6 @@ Definitions (world frame, SI units; "in contact" = the floor's vertical force on
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +36,6 @@ __all__ = [
     "plot_balance",
     "render_balance",
     "render_stills",
-    "write_summary",
     "FALL_HEIGHT",
 ]
 
@@ -245,10 +243,4 @@ def render_stills(sim, run: BalanceRun, path, size=(400, 300)) -> Path:
         sheet.paste(tile, ((i % 2) * size[0], (i // 2) * size[1]))
     path = Path(path)
     sheet.save(path, optimize=True)
-    return path
-
-
-def write_summary(summary_: dict, path) -> Path:
-    path = Path(path)
-    path.write_text(json.dumps(summary_, indent=2) + "\n")
     return path

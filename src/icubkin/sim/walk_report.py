@@ -35,10 +35,10 @@ from typing import Any
 import numpy as np
 
 from .balance import CONTACT_N
-from .balance_report import FALL_HEIGHT, _intervals, write_summary
+from .balance_report import FALL_HEIGHT, _intervals
 from .walk import WalkRun
 
-__all__ = ["GOALS", "LANDING_TOL", "LANDING_WAIT", "summary", "save_log", "plot_walk", "render_walk", "write_summary"]
+__all__ = ["GOALS", "LANDING_TOL", "LANDING_WAIT", "summary", "save_log", "plot_walk", "render_walk"]
 
 LANDING_TOL = 0.05  # [m] a landed sole box's centre from the planned one (a third of the sole's length)
 LANDING_EARLY = 0.05  # [s] a foot may touch down this much before its planned touch-down

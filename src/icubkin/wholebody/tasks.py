@@ -178,10 +178,10 @@ class PostureTask(Task):
             self._rows = np.arange(first, n)
             J = np.zeros((n - first, n))
             J[np.arange(n - first), self._rows] = 1.0
-            self._J, self._w, self._key = J, self.cost[self._rows], key
-            self._ref = self.q_ref[self._rows]
-        return self._J, state.q[self._rows] - self._ref, self._w
+            self._J, self._key = J, key
+        # the reference and the costs are read at every call (a caller may move ``q_ref`` between steps)
+        return self._J, state.q[self._rows] - self.q_ref[self._rows], self.cost[self._rows]
 
     def add_to(self, state, H, f, dt):
-        self.compute(state)
-        accumulate_diagonal(H, f, self._rows, state.q[self._rows] - self._ref, self._w, self.gain / dt)
+        _, r, w = self.compute(state)
+        accumulate_diagonal(H, f, self._rows, r, w, self.gain / dt)
