@@ -36,6 +36,7 @@ __all__ = [
     "plot_balance",
     "render_balance",
     "render_stills",
+    "stills",
     "FALL_HEIGHT",
 ]
 
@@ -225,8 +226,9 @@ def render_balance(sim, run: BalanceRun, path, fps: float = 12.0, speed: float =
 STILLS = (("stand", 0.5), ("hold on one foot", 0.5), ("hold the reach", 1.0), ("squat", 1.0))
 
 
-def render_stills(sim, run: BalanceRun, path, size=(400, 300)) -> Path:
-    """A 2 x 2 PNG of the run's key moments (:data:`STILLS`), each labelled with its phase and time."""
+def stills(sim, run: BalanceRun, size=(400, 300)) -> np.ndarray:
+    """A 2 x 2 sheet (RGB, uint8) of the run's key moments (:data:`STILLS`), each labelled with its
+    phase and time."""
     from PIL import Image, ImageDraw
 
     if run.qpos is None:
@@ -241,6 +243,11 @@ def render_stills(sim, run: BalanceRun, path, size=(400, 300)) -> Path:
         tile = Image.fromarray(sim.render(*size))
         ImageDraw.Draw(tile).text((8, 6), f"{phase}, t = {run.t[r]:.1f} s", fill=(255, 255, 255))
         sheet.paste(tile, ((i % 2) * size[0], (i // 2) * size[1]))
-    path = Path(path)
-    sheet.save(path, optimize=True)
-    return path
+    return np.asarray(sheet)
+
+
+def render_stills(sim, run: BalanceRun, path, size=(400, 300)) -> Path:
+    """:func:`stills` written as a PNG at ``path``."""
+    from .render import save_png
+
+    return save_png(stills(sim, run, size), path)

@@ -60,15 +60,8 @@ def run(settings: Settings, res: Results, bar: Progress) -> GaitExperiment:
         summary = balance_report.summary(log, wall_s=wall)
         stills, why = None, "" if render else "no OpenGL backend renders offscreen"
         if render:
-            import tempfile
-            from pathlib import Path
-
-            from PIL import Image
-
             try:
-                with tempfile.TemporaryDirectory() as d:
-                    path = balance_report.render_stills(sim, log, Path(d) / "stills.png")
-                    stills = np.asarray(Image.open(path).convert("RGB"))
+                stills = balance_report.stills(sim, log)
             except Exception as exc:  # noqa: BLE001 (a GL failure: the run stands, the pictures do not)
                 why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         bar()
