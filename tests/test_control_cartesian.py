@@ -10,6 +10,7 @@ from icubkin.control.cartesian import (
     GAMMA,
     GUARD_RATIO,
     PERIOD,
+    STRAIGHT_GAMMA,
     TOLERANCE,
     TRAJ_TIME,
     constraint_rows,
@@ -82,6 +83,33 @@ def test_reaches_a_point_within_tolerance(arm):
     assert stopped.in_target[-1] and len(stopped.t) < len(log.t) and stopped.error[-1] < TOLERANCE
 
 
+def _deviation(log, a, b):
+    p = log.poses[:, :3, 3]
+    u = (b - a) / np.linalg.norm(b - a)
+    r = p - a
+    return np.linalg.norm(r - np.outer(r @ u, u), axis=1).max()
+
+
+def test_large_gamma_over_the_controlled_rows_straightens_the_path(arm):
+    """gamma = 1e3 over the position rows: the hand goes along the chord; over iKin's six rows the
+    zero rotation velocity it asks for holds the hand back from a goal that needs the wrist to turn."""
+    q0 = arm.clip(arm.neutral())
+    q0[3:7] = [-0.5, 0.5, 0.2, 1.0]
+    a = arm.fk(q0)[:3, 3]
+    b = a + np.array([0.0, -0.15, 0.05])
+    logs = {}
+    settings = (("ikin", GAMMA, "all"), ("straight", STRAIGHT_GAMMA, "controlled"), ("six", STRAIGHT_GAMMA, "all"))
+    for name, gamma, rows in settings:
+        ctrl = MinJerkCartesian(arm, q0, mode="position", T=1.0, frozen=TORSO, gamma=gamma, task_rows=rows)
+        logs[name] = reach_pose(ctrl, b, 3.0)
+    assert logs["straight"].pos_error[-1] < 1e-4 and logs["ikin"].pos_error[-1] < 1e-3
+    # measured: 2.3 mm from the chord against iKin's 15 mm, at the same peak joint speed (1.6 rad/s)
+    assert _deviation(logs["straight"], a, b) < 0.25 * _deviation(logs["ikin"], a, b)
+    assert _deviation(logs["straight"], a, b) < 5e-3
+    assert logs["straight"].peak_joint_speed < 1.2 * logs["ikin"].peak_joint_speed
+    assert logs["six"].pos_error[-1] > 0.05  # held back: 0.12 m short after 3 s
+
+
 def test_full_pose_with_free_torso(arm):
     q1 = arm.clip(arm.neutral())
     q1[:7] = [0.1, -0.1, 0.2, -0.6, 0.6, 0.3, 0.9]
@@ -132,4 +160,6 @@ def test_bad_inputs(arm):
         MinJerkCartesian(arm, frozen=("r_knee",))
     with pytest.raises(IcubkinError):
         MinJerkCartesian(arm, mode="joint")
+    with pytest.raises(IcubkinError):
+        MinJerkCartesian(arm, task_rows="some")
     assert MinJerkCartesian(arm, T=0.01).T == pytest.approx(10 * PERIOD)  # iKin's set_execTime bound

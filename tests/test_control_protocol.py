@@ -115,6 +115,17 @@ def test_minjerk_meets_the_goals_on_one_move(short_p2p):
     assert 0.0 < s["path_deviation_max_m"] < 0.05
 
 
+def test_straight_minjerk_meets_the_path_goal_where_ikins_gamma_cannot(short_p2p):
+    ikin, straight = short_p2p[0]["minjerk"], short_p2p[0]["minjerk-straight"]
+    g = goals(straight)
+    assert all(v["passed"] for v in g.values()), g
+    assert straight["path_deviation_max_m"] < 0.5 * ikin["path_deviation_max_m"]  # measured: 5 mm against 25 mm
+    assert straight["gamma"] == 1000.0 and straight["task_rows"] == "controlled" and ikin["task_rows"] == "all"
+    assert 0.2 < straight["speed_peak_share"][0] < 0.5 and straight["constraint_violation_max"] <= 1e-9
+    run = short_p2p[1]["minjerk-straight"]
+    assert np.all(run.q_cmd[:, :3] == run.q_cmd[0, :3])  # the torso stayed frozen
+
+
 def test_resolved_rate_numbers_beside_it(short_p2p):
     mj, rr = short_p2p[0]["minjerk"], short_p2p[0]["resolved-rate"]
     assert rr["speed_peak_share"][0] < 0.1  # its speed jumps at the start and decays: no bell

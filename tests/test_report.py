@@ -365,7 +365,7 @@ def test_gait_section_reports_the_balance_run(quick_results, report_dir):
 
 
 def test_controllers_section_quotes_its_runs(quick_results, report_dir):
-    """Both controllers on Pattacini's protocol: the table's numbers are the runs' summaries."""
+    """The three controllers on Pattacini's protocol: the table's numbers are the runs' summaries."""
     x = quick_results.controllers
     md = (report_dir / "report.md").read_text(encoding="utf-8")
     sec = md.split("## The seed's controller beside", 1)[1].split("\n## ", 1)[0]
@@ -374,6 +374,13 @@ def test_controllers_section_quotes_its_runs(quick_results, report_dir):
     mj, rr = x.summary[("p2p", "minjerk")], x.summary[("p2p", "resolved-rate")]
     assert mj["constraint_violation_max"] <= 1e-9 < rr["constraint_violation_max"]  # iKin's rows: held / broken
     assert mj["jerk_rms_m_s3"] < rr["jerk_rms_m_s3"] and mj["final_error_m"] < 1e-3
+    st = x.summary[("p2p", "minjerk-straight")]
+    assert st["path_deviation_max_m"] < mj["path_deviation_max_m"] and {p for p, _ in x.summary} == {
+        "p2p",
+        "lemniscate",
+    }
+    verdict = "meets every goal" if all(g["passed"] for g in st["goals"].values()) else "misses"
+    assert f"The straight setting {verdict}" in sec
     assert "(figures/controllers_p2p.png)" in sec and "(figures/controllers_speed.png)" in sec
 
 

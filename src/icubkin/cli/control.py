@@ -2,11 +2,13 @@
 
 The right hand of ``icubkin.icub(version="v2")`` (iCub root frame), torso frozen by default, moved
 between the protocol's targets (pattacini/iros2010 ``conf/``) by ``--controller minjerk`` (iKin's
-``MultiRefMinJerkCtrl``, :class:`icubkin.control.cartesian.MinJerkCartesian`), ``resolved-rate``
-(the seed's controller) or ``both`` (side by side), kinematically or in MuJoCo with the position
-servos (``--sim mujoco``, ``pip install icubkin[sim]``). Writes ``summary.json`` (the numbers and the
-goals), ``<protocol>_<controller>_log.npz`` (t, q, q_cmd, hand poses, target index), plots; exits 1
-when a goal is missed (``both``: the minimum-jerk controller's goals).
+``MultiRefMinJerkCtrl`` as it ships, :class:`icubkin.control.cartesian.MinJerkCartesian`),
+``minjerk-straight`` (the same law at gamma 1e3 over the controlled rows: a straight hand path),
+``resolved-rate`` (the seed's controller), ``both`` (minjerk and resolved-rate side by side) or
+``all`` (the three), kinematically or in MuJoCo with the position servos (``--sim mujoco``, ``pip
+install icubkin[sim]``). Writes ``summary.json`` (the numbers and the goals),
+``<protocol>_<controller>_log.npz`` (t, q, q_cmd, hand poses, target index), plots; exits 1 when a
+goal is missed (several controllers: when every minimum-jerk run among them misses one).
 """
 
 from __future__ import annotations
@@ -21,10 +23,16 @@ from .common import TORSO_MODES, add_command, add_json, out_dir
 
 EXAMPLES = [
     "control p2p --controller minjerk --out out/p2p --json",
+    "control p2p --controller minjerk-straight --out out/p2p_straight --json",
     "control lemniscate --controller both --out out/lemniscate",
+    "control p2p --controller all --out out/p2p_all",
     "control p2p --controller both --sim mujoco --out out/p2p_mujoco",
     "control p2p --controller minjerk --moves 2 --out out/quick",
 ]
+
+
+#: the --controller names that run several controllers.
+_SETS = {"both": ("minjerk", "resolved-rate"), "all": ("minjerk", "minjerk-straight", "resolved-rate")}
 
 
 def _write(out: Path, name: str, run, files: dict) -> None:
@@ -48,7 +56,7 @@ def _line(s: dict) -> str:
     failed = [k for k, g in s["goals"].items() if not g["passed"]]
     reach = s["time_to_tolerance_max_s"] if s["protocol"] == "p2p" else s["time_to_tolerance_s"]
     return (
-        f"{s['controller']:>13} ({s['plant']}): path deviation max {s['path_deviation_max_m'] * 1e3:.2f} mm, RMS "
+        f"{s['controller']:>16} ({s['plant']}): path deviation max {s['path_deviation_max_m'] * 1e3:.2f} mm, RMS "
         f"{s['path_deviation_rms_m'] * 1e3:.2f} mm; final error {s['final_error_m'] * 1e3:.3f} mm; within "
         f"{s['tolerance']:g} in {reach:.2f} s; peak joint speed {s['peak_joint_speed_rad_s']:.3f} rad/s; jerk RMS "
         f"{s['jerk_rms_m_s3']:.3g} m/s^3; " + ("all goals met" if not failed else "MISSED: " + ", ".join(failed))
@@ -78,7 +86,7 @@ def _control(args) -> int:
         from ..sim import Simulation
 
         plant = Simulation(icub(version="v2"))
-    controllers = pattacini.CONTROLLERS if args.controller == "both" else (args.controller,)
+    controllers = _SETS.get(args.controller, (args.controller,))
     runs: list = []
     summaries: dict[str, dict] = {}
     files: dict[str, Path] = {}
@@ -118,8 +126,9 @@ def _control(args) -> int:
                 "protocol": args.protocol,
                 "plant": args.sim,
                 "runs": summaries,
-                "passed": summaries["minjerk"]["passed"],
-                "passed_means": "the minimum-jerk controller's goals (the resolved-rate controller's beside it)",
+                "passed": any(s["passed"] for c, s in summaries.items() if c.startswith("minjerk")),
+                "passed_means": "a minimum-jerk run met every goal (each run's own 'passed' is in 'runs'; the "
+                "resolved-rate controller is beside them, held to the same goals)",
                 "files": file_names,
             }
         text = json.dumps(summary, indent=2, default=float)
@@ -138,7 +147,8 @@ def _control(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``control`` (``p2p``, ``lemniscate``) to the ``icubkin`` parser's subparsers."""
-    from ..control.cartesian import GAMMA, PERIOD, TRAJ_TIME
+    from ..control import pattacini
+    from ..control.cartesian import GAMMA, PERIOD, STRAIGHT_GAMMA, TRAJ_TIME
 
     c = add_command(
         subparsers, "control", "Pattacini's protocol with iKin's minimum-jerk Cartesian controller", EXAMPLES
@@ -146,7 +156,7 @@ def register(subparsers) -> None:
     sub = c.add_subparsers(dest="protocol", required=True)
     for name, what in (("p2p", "point to point, A <-> B every 9 s"), ("lemniscate", "the lemniscate, 100 points")):
         p = add_command(sub, name, f"Pattacini's {what} (pattacini/iros2010 conf/)", EXAMPLES)
-        p.add_argument("--controller", default="minjerk", choices=["minjerk", "resolved-rate", "both"])
+        p.add_argument("--controller", default="minjerk", choices=[*pattacini.CONTROLLERS, *_SETS])
         p.add_argument("--out", required=True, help="output folder")
         p.add_argument("--sim", default="kinematic", choices=["kinematic", "mujoco"], help="the plant")
         p.add_argument("--pose", default="position", choices=["position", "full"], help="what is controlled")
@@ -155,6 +165,11 @@ def register(subparsers) -> None:
         p.add_argument("--loops", type=float, default=10.0, help="lemniscate: loops (the protocol's 10)")
         p.add_argument("--T", type=float, default=TRAJ_TIME, help="trajectory time [s] (iKin's 2)")
         p.add_argument("--period", type=float, default=PERIOD, help="control period [s] (iKin's 0.01)")
-        p.add_argument("--gamma", type=float, default=GAMMA, help="iKin's straightness gamma (0.05)")
+        p.add_argument(
+            "--gamma",
+            type=float,
+            default=None,
+            help=f"the minimum-jerk controllers' gamma (default theirs: iKin's {GAMMA:g}, straight {STRAIGHT_GAMMA:g})",
+        )
         add_json(p)
         p.set_defaults(func=_control)

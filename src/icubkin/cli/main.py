@@ -33,7 +33,7 @@ EXAMPLES = """examples:
   icubkin sim circle --out sim_circle
   icubkin balance --out balance
   icubkin walk --steps 10 --out walk
-  icubkin control p2p --controller both --out p2p
+  icubkin control p2p --controller all --out p2p
   icubkin reachability --tip r_hand --resolution 0.05 --orientations 20 --out rmap
   icubkin warmup
 """

@@ -39,6 +39,15 @@ upper`` (and the limits), which iKin's controller does not do (its solver's targ
 joint-space line satisfy them; the task-space correction may leave them): ``constraint_violation``
 reports the largest excess seen before a projection.
 
+One departure, opt-in (``task_rows="controlled"``): the blend over the rows the mode controls
+only (the three position rows in position mode). iKin keeps all six with ``xdot_rot = 0``, which
+asks the uncontrolled orientation to stay put; harmless at gamma = 0.05, it blocks the reach when
+gamma is large. With ``W = gamma I`` the blend is ``J^T (I / gamma + J J^T)^-1``: a damped
+least-squares step with damping ``1 / gamma`` [m^2]. iKin's 0.05 (20 m^2 against J J^T of about
+0.1 m^2 for the arm's position rows) leaves the hand on the joint-space line; :data:`STRAIGHT_GAMMA`
+(1e3, damping 1e-3 m^2) makes the task term dominate and the hand path straight, the joint target
+then acting in the Jacobian's null space (docs/control.md, "Two settings of gamma").
+
 Frames and units: poses are 4x4 in the chain's base frame (for ``icubkin.icub(version="v2")``, the
 iCub root frame: x backward, y right, z up), metres, radians, seconds.
 """
@@ -60,6 +69,8 @@ __all__ = [
     "CartesianLog",
     "ControlMode",
     "GAMMA",
+    "STRAIGHT_GAMMA",
+    "TaskRows",
     "GUARD_RATIO",
     "MinJerkCartesian",
     "PERIOD",
@@ -77,6 +88,11 @@ __all__ = [
 PERIOD, TRAJ_TIME, TOLERANCE = 0.01, 2.0, 1e-2
 #: iKinInv.cpp, ``MultiRefMinJerkCtrl::MultiRefMinJerkCtrl``: ``gamma=0.05; guardRatio=0.1;``.
 GAMMA, GUARD_RATIO = 0.05, 0.1
+#: gamma of the straight setting (``task_rows="controlled"``): a damping of 1e-3 m^2 (about 3 cm).
+#: Chosen on Pattacini's p2p (kinematic, 20 moves): the largest path deviation is 28.9 mm at gamma 1,
+#: 9.2 mm at 300, 5.7 mm at 1e3, 1.3 mm at 1e4; 1e3 keeps twice the 10 mm goal's margin with a
+#: damping still far from zero at a singularity.
+STRAIGHT_GAMMA = 1000.0
 #: iKinInv.cpp, ``computeWeight``: the tanh's slope over one guard width.
 _TANH_SLOPE = 10.0
 #: iKinInv.cpp, ``set_execTime``: ``T >= 10 Ts``.
@@ -88,6 +104,13 @@ class ControlMode(str, Enum):
 
     FULL = "full"
     POSITION = "position"
+
+
+class TaskRows(str, Enum):
+    """The rows of J in the blend: all six as iKin (``"all"``), or those the mode controls."""
+
+    ALL = "all"
+    CONTROLLED = "controlled"
 
 
 def guard_weights(q, lower, upper, gamma: float = GAMMA, guard_ratio: float = GUARD_RATIO) -> np.ndarray:
@@ -218,8 +241,10 @@ class MinJerkCartesian:
         T: trajectory time [s] (>= 10 periods, as iKin's ``set_execTime``).
         period: the control period Ts [s]; :meth:`step` advances exactly one.
         tol: in-target tolerance on |e|.
-        gamma: iKin's blend of the task-space controller (its "straightness"); guard_ratio: the
-            guard band's share of each joint's range.
+        gamma: iKin's blend of the task-space controller (its "straightness"; the inverse of the
+            blend's damping [1/m^2]); guard_ratio: the guard band's share of each joint's range.
+        task_rows: ``"all"`` (iKin: six rows, ``xdot_rot = 0`` in position mode) or
+            ``"controlled"`` (the position rows only in position mode; see the module docstring).
         frozen: joint names that do not move (e.g. the torso's: iKin blocks them).
         constraints: ``"ikin"`` (iKin's arm constraints, :func:`icubkin.model.view.constraint_set`),
             ``(A (c, n), lower (c,), upper (c,))`` over the chain's joints, or None.
@@ -240,6 +265,7 @@ class MinJerkCartesian:
         tol: float = TOLERANCE,
         gamma: float = GAMMA,
         guard_ratio: float = GUARD_RATIO,
+        task_rows: str = TaskRows.ALL,
         frozen: Collection[str] = (),
         constraints="ikin",
         ik_options: dict | None = None,
@@ -253,6 +279,9 @@ class MinJerkCartesian:
         if not 0.0 <= guard_ratio <= 1.0:
             raise ModelError(f"guard_ratio must be in [0, 1], got {guard_ratio}")
         self.guard_ratio = float(guard_ratio)
+        self.task_rows = options.choice(TaskRows, task_rows, "task rows")
+        only_position = self.task_rows is TaskRows.CONTROLLED and self.mode is ControlMode.POSITION
+        self._rows = slice(0, 3) if only_position else slice(0, 6)
         names = tuple(chain.joint_names)
         unknown = [f for f in frozen if f not in names]
         if unknown:
@@ -353,11 +382,11 @@ class MinJerkCartesian:
         self.in_target = bool(np.linalg.norm(self.e) < self.tol)
         qdot_j = self._joint.command(self.T, (self.q_set - self.q)[act])
         xdot = self._task.command(self.T, self.e)
-        Ja = J[:, act]
+        Ja = J[self._rows][:, act]
         w = guard_weights(self.q[act], self.lower[act], self.upper[act], self.gamma, self.guard_ratio)
         JW = Ja * w[None, :]
-        M = np.eye(6) + JW @ Ja.T  # SPD (>= I): iKin's pinv is its inverse
-        qdot_a = qdot_j + w * (Ja.T @ np.linalg.solve(M, xdot - Ja @ qdot_j))
+        M = np.eye(len(Ja)) + JW @ Ja.T  # SPD (>= I): iKin's pinv is its inverse
+        qdot_a = qdot_j + w * (Ja.T @ np.linalg.solve(M, xdot[self._rows] - Ja @ qdot_j))
         q = self.q.copy()
         q[act] = np.clip(q[act] + (qdot_a + self._qdot_old) * (self.period / 2.0), self.lower[act], self.upper[act])
         self._qdot_old = qdot_a
@@ -373,7 +402,7 @@ class MinJerkCartesian:
             q[act] = qa
         self.qdot = np.zeros_like(self.q)
         self.qdot[act] = qdot_a
-        self.xdot = Ja @ qdot_a
+        self.xdot = J[:, act] @ qdot_a
         self.q = q
         self.t += self.period
         return q
@@ -381,7 +410,8 @@ class MinJerkCartesian:
     def __repr__(self) -> str:
         return (
             f"MinJerkCartesian({self.chain.tip_name!r}, {self.mode.value}, T={self.T} s, period={self.period} s, "
-            f"gamma={self.gamma}, {len(self.frozen)} frozen, {len(self.A)} constraint rows)"
+            f"gamma={self.gamma}, {self.task_rows.value} rows, {len(self.frozen)} frozen, "
+            f"{len(self.A)} constraint rows)"
         )
 
 

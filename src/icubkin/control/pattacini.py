@@ -39,7 +39,17 @@ import numpy as np
 
 from .. import options, spatial
 from ..errors import ModelError
-from .cartesian import GAMMA, PERIOD, TRAJ_TIME, ControlMode, MinJerkCartesian, constraint_rows, violation
+from .cartesian import (
+    GAMMA,
+    PERIOD,
+    STRAIGHT_GAMMA,
+    TRAJ_TIME,
+    ControlMode,
+    MinJerkCartesian,
+    TaskRows,
+    constraint_rows,
+    violation,
+)
 from .resolved_rate import ControllerParams, reach
 
 __all__ = [
@@ -56,7 +66,10 @@ __all__ = [
     "run_protocol",
 ]
 
-CONTROLLERS = ("minjerk", "resolved-rate")
+#: "minjerk": iKin's controller as it ships (gamma 0.05, six rows); "minjerk-straight": the same law
+#: at :data:`~icubkin.control.cartesian.STRAIGHT_GAMMA` over the controlled rows (a straight hand
+#: path); "resolved-rate": the seed's.
+CONTROLLERS = ("minjerk", "minjerk-straight", "resolved-rate")
 
 #: conf/P2P.txt and conf/txP2P.ini: the two poses (position [m], axis, angle [rad]) and the timing.
 P2P: dict[str, Any] = {
@@ -257,6 +270,7 @@ class ProtocolRun:
     projected: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     rows: tuple | None = field(repr=False, default=None)
     wall_s: float = 0.0
+    task_rows: str = ""
 
 
 def _start_q(chain, targets: Targets, mode: ControlMode, frozen, constraints) -> np.ndarray:
@@ -281,8 +295,9 @@ def run_protocol(
     constraints="ikin",
     plant=None,
 ) -> ProtocolRun:
-    """Run ``targets`` with ``controller`` ("minjerk" or "resolved-rate") on ``chain``, kinematically
-    or on ``plant`` (see the module docstring). Returns the :class:`ProtocolRun`."""
+    """Run ``targets`` with ``controller`` (one of :data:`CONTROLLERS`) on ``chain``, kinematically
+    or on ``plant`` (see the module docstring). ``gamma``: the minimum-jerk controllers' (default
+    theirs: 0.05, or 1e3 for "minjerk-straight"). Returns the :class:`ProtocolRun`."""
     import time
 
     if controller not in CONTROLLERS:
@@ -294,9 +309,14 @@ def run_protocol(
     q0 = _start_q(chain, targets, m, frozen, constraints)
     names = tuple(chain.joint_names)
     ctrl: MinJerkCartesian | ResolvedRateStepper
-    if controller == "minjerk":
-        g = GAMMA if gamma is None else gamma
-        ctrl = MinJerkCartesian(chain, q0, mode=m, T=T, period=period, frozen=frozen, constraints=constraints, gamma=g)
+    minjerk = controller.startswith("minjerk")
+    if minjerk:
+        straight = controller == "minjerk-straight"
+        g = (STRAIGHT_GAMMA if straight else GAMMA) if gamma is None else gamma
+        rows = TaskRows.CONTROLLED if straight else TaskRows.ALL
+        ctrl = MinJerkCartesian(
+            chain, q0, mode=m, T=T, period=period, frozen=frozen, constraints=constraints, gamma=g, task_rows=rows
+        )
     else:
         ctrl = ResolvedRateStepper(chain, q0, mode=m, period=period, frozen=frozen)
     sub = 1
@@ -326,7 +346,7 @@ def run_protocol(
         while k_target + 1 < len(targets.times) and targets.times[k_target + 1] <= t[k - 1] + 1e-9:
             k_target += 1
             pose = targets.poses[k_target]
-            ctrl.set_goal(pose[:3, 3] if m is ControlMode.POSITION and controller == "minjerk" else pose)
+            ctrl.set_goal(pose[:3, 3] if m is ControlMode.POSITION and minjerk else pose)
         q = ctrl.step(period)
         q_cmd[k] = q
         idx[k] = k_target
@@ -353,6 +373,7 @@ def run_protocol(
         period=period,
         T=getattr(ctrl, "T", float("nan")),
         gamma=getattr(ctrl, "gamma", float("nan")),
+        task_rows=ctrl.task_rows.value if isinstance(ctrl, MinJerkCartesian) else "",
         frozen=tuple(frozen),
         violation=violation(q_cmd, *rows),
         projected=viol,

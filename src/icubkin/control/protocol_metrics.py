@@ -117,6 +117,7 @@ def summarise(run, velocity_limits=None, tol: float = 1e-2) -> dict:
         "period_s": dt,
         "trajectory_time_s": run.T,
         "gamma": run.gamma,
+        "task_rows": run.task_rows or None,
         "tolerance": tol,
         "frozen": list(run.frozen),
         "duration_s": float(run.t[-1]),

@@ -24,7 +24,11 @@ from ..progress import Progress
 
 __all__ = ["ControllersExperiment", "EXPERIMENT"]
 
-CONTROLLERS = (("minjerk", "minimum jerk (iKin)"), ("resolved-rate", "resolved rate (the seed's)"))
+CONTROLLERS = (
+    ("minjerk", "minimum jerk (iKin, gamma 0.05)"),
+    ("minjerk-straight", "minimum jerk, straight (gamma 1e3, position rows)"),
+    ("resolved-rate", "resolved rate (the seed's)"),
+)
 
 
 @dataclass(frozen=True)
@@ -43,7 +47,7 @@ def run(settings: Settings, res: Results, bar: Progress) -> ControllersExperimen
     chain = icub(version="v2").chain("r_hand")
     vl = velocity_limits(chain.joint_names)
     runs, summary = {}, {}
-    with bar.stage("Pattacini's protocol, both controllers", 4):
+    with bar.stage("Pattacini's protocol, three controllers", 6):
         for protocol, targets in (
             ("p2p", pattacini.p2p_targets(moves)),
             ("lemniscate", pattacini.lemniscate_targets(loops)),
@@ -89,9 +93,12 @@ def section(res: Results) -> list[Block]:
                     "0" if s["constraint_violation_max"] <= 1e-9 else f"{s['constraint_violation_max']:.2f} rad",
                 ]
             )
-    mj = x.summary[("p2p", "minjerk")]
-    met = all(g["passed"] for g in mj["goals"].values())
-    missed = [k for k, g in mj["goals"].items() if not g["passed"]]
+    mj, st = x.summary[("p2p", "minjerk")], x.summary[("p2p", "minjerk-straight")]
+
+    def verdict(s: dict) -> str:
+        missed = [k for k, g in s["goals"].items() if not g["passed"]]
+        return "meets every goal" if not missed else "misses " + ", ".join(missed)
+
     return [
         Heading(2, "The seed's controller beside iKin's minimum-jerk controller", "controllers"),
         Para(
@@ -99,7 +106,9 @@ def section(res: Results) -> list[Block]:
             "software replaced it with a minimum-jerk Cartesian controller (Pattacini et al., IROS 2010). Both run "
             f"here on that paper's protocol ({x.moves} of its point-to-point moves, {x.loops:g} loop of its "
             "lemniscate), kinematic plant, 10 ms period, the right arm of the v2 model with the torso frozen, "
-            "position only, iKin's arm constraints on (icubkin control runs the whole protocol, in MuJoCo too)."
+            "position only, iKin's arm constraints on (icubkin control runs the whole protocol, in MuJoCo too). "
+            "The minimum-jerk controller runs twice: as iKin ships it, and with its blend weight gamma raised to "
+            "1e3 over the three position rows only, which makes its task-space term dominate."
         ),
         Table(
             [
@@ -117,14 +126,11 @@ def section(res: Results) -> list[Block]:
         Para(
             "The minimum-jerk controller's hand speed is a bell, its joints stay far below their limits and iKin's "
             "rows hold; the resolved-rate controller's speed jumps at every move's start and its answers break the "
-            "rows. "
-            + (
-                "Every goal is met."
-                if met
-                else f"Missed by the minimum-jerk controller: {', '.join(missed)} ({mm(mj['path_deviation_max_m'])} "
-                "from the line): with iKin's gamma = 0.05 the Cartesian term is a small correction and the hand "
-                "follows the joint-space line, which sags below the Cartesian one on these moves."
-            ),
+            f"rows. On point to point, iKin's setting {verdict(mj)} ({mm(mj['path_deviation_max_m'])} from the "
+            "line): its blend is a damped least-squares step with damping 1/gamma = 20 m^2 against the arm's "
+            "J J^T of about 0.1 m^2, so the hand follows the joint-space line, and no joint target does "
+            "better than 21 mm on these moves (docs/control.md). The straight setting "
+            f"{verdict(st)} ({mm(st['path_deviation_max_m'])}).",
             "finding",
         ),
         Figure(
