@@ -21,7 +21,7 @@ from icubkin.report import render  # noqa: E402
 from icubkin.report import reproduce as R  # noqa: E402
 from icubkin.report.experiments import circle_controller as CC  # noqa: E402
 from icubkin.report.experiments import circle_ik as CI  # noqa: E402
-from icubkin.report.experiments import gait, orientation, out_of_reach, reach, reach_claims, torso, tree  # noqa: E402
+from icubkin.report.experiments import gait, orientation, out_of_reach, reach, reach_claims, torso, tree, walking  # noqa: E402
 from icubkin.report.experiments import sim_circle as S  # noqa: E402
 from icubkin.report.experiments.fk import fk_experiment  # noqa: E402
 from icubkin.report.progress import Progress  # noqa: E402
@@ -306,7 +306,9 @@ def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
     assert not x.available and "not installed" in x.reason
     g = gait.run(C.Settings.quick_settings(), quick_results, Progress(enabled=False))
     assert not g.available and "not installed" in g.reason
-    res = quick_results.replace(simulation=x, gait=g)
+    w = walking.run(C.Settings.quick_settings(), quick_results, Progress(enabled=False))
+    assert not w.available and "not installed" in w.reason
+    res = quick_results.replace(simulation=x, gait=g, walking=w)
     assert render.figure_names(res) == render.FIGURES
     page = render.write_report(res, tmp_path / "rep")
     p = _Refs()
@@ -318,6 +320,8 @@ def test_report_renders_without_mujoco(monkeypatch, quick_results, tmp_path):
     assert "libegl1" in sec and "libosmesa6" in sec and "| " not in sec
     gsec = _gait_section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
     assert "Not run here" in gsec and "icubkin[sim,official]" in gsec and "| " not in gsec
+    wsec = _walking_section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
+    assert "Not run here" in wsec and "| " not in wsec
 
 
 def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_results, tmp_path):
@@ -332,7 +336,8 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
     assert x.available and not x.images and "OpenGL" in x.render_reason
     assert x.run("dh").settle_error.max() < 1e-3 and x.from_dh("printed").min() > 0.01
     res = quick_results.replace(simulation=x)
-    assert [n for n in render.figure_names(res) if n not in gait.EXPERIMENT.figures] == [*render.FIGURES, "sim_circle"]
+    optional = {**gait.EXPERIMENT.figures, **walking.EXPERIMENT.figures}
+    assert [n for n in render.figure_names(res) if n not in optional] == [*render.FIGURES, "sim_circle"]
     render.write_report(res, tmp_path / "rep")
     sec = _section((tmp_path / "rep" / "report.md").read_text(encoding="utf-8"))
     assert "(figures/sim_circle.png)" in sec and "sim_frame" not in sec
@@ -343,6 +348,25 @@ def test_report_without_opengl_keeps_the_plot_and_table(monkeypatch, quick_resul
 
 def _gait_section(md: str) -> str:
     return md.split("## Gait stability", 1)[1].split("\n## ", 1)[0]
+
+
+def _walking_section(md: str) -> str:
+    return md.split("## Walking: the iCub in MuJoCo", 1)[1].split("\n## ", 1)[0]
+
+
+def test_walking_section_quotes_the_walk(quick_results, report_dir):
+    """The quick report walks 2 steps; the table quotes that walk's summary, beside the published speeds."""
+    _needs_mujoco()
+    x = quick_results.walking
+    assert x.available and x.setting == "quick (2 steps)" and not x.fast
+    s = x.summary
+    assert s["steps_completed"] == 2 and s["fell"] is False
+    sec = _walking_section((report_dir / "report.md").read_text(encoding="utf-8"))
+    g = s["goals"]["min_zmp_margin_m"]
+    verdict = "met" if g["passed"] else "**missed**"
+    assert f"| {g['value'] * 1e3:.1f} mm | ≥ 10.0 mm | {verdict} |" in sec
+    assert "| steps completed | 2 | 2 | met |" in sec and "| fell | no | no | met |" in sec
+    assert "0.28-0.41 m/s" in sec and "(figures/walk.png)" in sec and "> What it depends on" in sec
 
 
 def test_gait_section_reports_the_balance_run(quick_results, report_dir):

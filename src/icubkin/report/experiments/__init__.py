@@ -31,6 +31,7 @@ from . import (
     timings,
     torso,
     tree,
+    walking,
 )
 
 __all__ = ["REGISTRY"]
@@ -51,5 +52,6 @@ REGISTRY: tuple[Experiment, ...] = (
     tree.EXPERIMENT,  #   tree IK, both hands
     controllers.EXPERIMENT,  # the seed's controller beside iKin's minimum-jerk controller (Pattacini 2010)
     gait.EXPERIMENT,  # the seed's last line: gait stability, the official iCub balancing in MuJoCo
+    walking.EXPERIMENT,  # and walking in MuJoCo (issue 13)
     timings.EXPERIMENT,  # run time and environment (no experiment)
 )

@@ -162,8 +162,8 @@ def section(res: Results) -> list[Block]:
             "What it depends on, one change at a time (docs/balance.md has the table): without the load feedforward "
             "the "
             "legs sag and the ZMP reaches the sole's edge; with MuJoCo's default 20 ms contact time constant the feet "
-            "creep about 2 mm; halving every phase quadruples the accelerations and the ZMP reaches the edge. Walking "
-            "is the next step (icubkin.walking plans it; issue 13).",
+            "creep about 2 mm; halving every phase quadruples the accelerations and the ZMP reaches the edge. The next "
+            "section walks it.",
             "finding",
         ),
         Figure(
