@@ -25,6 +25,8 @@ def _view(args) -> int:
         )
     from ..errors import IcubkinError
 
+    if args.replay is not None and args.model is None:
+        args.model = _log_model(args.replay)
     if args.model is not None:
         if args.gaze:
             raise IcubkinError("--gaze works on the DH models with eyes (--version v1, v2 or v2.5), not with --model")
@@ -70,6 +72,15 @@ def _check_model(name: str) -> str:
     return name
 
 
+def _log_model(path) -> str:
+    """The model a walk log was walked with (its ``model`` entry; older logs: the default model)."""
+    from ..robots.icub.official import DEFAULT_MODEL
+    from ..viz.walk_replay import load_walk_log
+
+    log = load_walk_log(path)
+    return str(log["model"]) if "model" in log else DEFAULT_MODEL
+
+
 def _view_official(args, loopback: bool) -> int:
     """``view --model NAME``: the official model's meshes, CoM, its ground projection and the support polygon."""
     name = _check_model(args.model)
@@ -79,7 +90,7 @@ def _view_official(args, loopback: bool) -> int:
         raise IcubkinError("--map draws on the DH model's frame; it cannot be combined with --model")
     from ..viz.official_scene import OfficialViewer
 
-    viewer = OfficialViewer(name, host=args.host, port=args.port, whole_body=args.whole_body)
+    viewer = OfficialViewer(name, host=args.host, port=args.port, whole_body=args.whole_body, replay=args.replay)
     missing = len(viewer.scene.missing)
     if missing:
         print(f"icubkin: warning: {missing} meshes could not be read; those links are drawn as frames", file=sys.stderr)
@@ -128,6 +139,7 @@ def register(subparsers) -> None:
             "view --model iCubGazeboV2_5",
             "view --model iCubGazeboV2_5 --whole-body",
             "view --version v2 --gaze",
+            "view --replay out/walk",
         ],
     )
     v.add_argument("--version", default="2008", choices=VERSIONS, help="model (default 2008)")
@@ -148,6 +160,12 @@ def register(subparsers) -> None:
         "--whole-body",
         action="store_true",
         help="with --model: drag the hands, feet and CoM with the whole-body IK (the feet stay, the CoM inside)",
+    )
+    v.add_argument(
+        "--replay",
+        default=None,
+        metavar="DIR",
+        help="play a walk log back (icubkin walk --out DIR) on its model, with the footprints and the ZMP",
     )
     v.add_argument("--gaze", action="store_true", help="a draggable ball the iCub looks at (with --version v1/v2/v2.5)")
     v.set_defaults(func=_view)

@@ -222,7 +222,7 @@ def save_log(run: WalkRun, path) -> Path:
     sole boxes, ``margin`` (S,), ``joint_speed`` and ``torque`` (S, 32) in ``actuated`` order; per
     IK tick ``tick_t``, ``q_ref``, ``com_plan``, ``com_cmd``, ``com_ref``, ``dcm_plan``, ``dcm_meas``,
     ``control_s``; the plan's ``plan_t``, ``plan_com``, ``plan_zmp``, ``plan_left``, ``plan_right``,
-    ``plan_contact``. World frame, SI units."""
+    ``plan_contact``; ``model`` the icub-models robot walked. World frame, SI units."""
     path = Path(path)
     p = run.plan
     i = np.clip(np.rint(run.t / p.dt).astype(int), 0, len(p) - 1)
@@ -256,6 +256,7 @@ def save_log(run: WalkRun, path) -> Path:
         plan_right=p.right,
         plan_contact=p.contact,
         base_height0=run.base_height0,
+        model=run.settings.model,
     )
     return path
 

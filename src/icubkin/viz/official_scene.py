@@ -162,9 +162,11 @@ class OfficialScene:
         self._com_ground.position = (float(self.com[0]), float(self.com[1]), 0.001)
         self._plumb.points = np.asarray([[self.com, [self.com[0], self.com[1], 0.0]]], dtype=np.float32)
         self.contacts = tuple(link for link, z in lows.items() if z <= self.contact_tol)
-        self.polygon = support_polygon(
-            [self.soles[c] for c in self.contacts], [shift @ poses[c] for c in self.contacts]
-        )
+        self.polygon = (
+            support_polygon([self.soles[c] for c in self.contacts], [shift @ poses[c] for c in self.contacts])
+            if self.contacts
+            else np.zeros((0, 2))
+        )  # no sole on the ground (e.g. a replayed walk's base raised): no polygon, the panel says so
         if len(self.polygon) >= 3:
             self.margin = stability_margin(self.com, self.polygon)
             pts = np.column_stack([self.polygon, np.full(len(self.polygon), 0.002)])
@@ -189,6 +191,8 @@ class OfficialViewer:
         whole_body: the whole-body mode (:class:`~icubkin.viz.wholebody_drag.WholeBodyDrag`, attribute
             ``whole_body``): the floating robot stands on the ground and its hands, feet and CoM are
             dragged; the sliders are then not shown (a joint moved alone would lift a foot).
+        replay: a walk log (``walk_log.npz`` or its folder) to play back
+            (:class:`~icubkin.viz.walk_replay.WalkReplay`, attribute ``replay``); no sliders either.
 
     ``set_q`` takes (nq,) [rad] in ``tree.joint_names`` order (clipped into the limits); the sliders follow.
     """
@@ -201,6 +205,7 @@ class OfficialViewer:
         port: int = 8080,
         verbose: bool = False,
         whole_body: bool = False,
+        replay=None,
     ):
         viser = _require_viser()
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
@@ -221,6 +226,19 @@ class OfficialViewer:
         self._sliders: dict = {}
         gui = self.server.gui
         self.whole_body = None
+        self.replay = None
+        if whole_body and replay is not None:
+            self.server.stop()
+            raise IcubkinError("the whole-body mode and the walk replay cannot be shown together")
+        if replay is not None:
+            from .walk_replay import WalkReplay
+
+            try:
+                self.replay = WalkReplay(self, replay)
+            except BaseException:
+                self.server.stop()
+                raise
+            return
         if whole_body:
             from .wholebody_drag import WholeBodyDrag
 
