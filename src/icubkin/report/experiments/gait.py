@@ -23,7 +23,7 @@ from ..document import Block, Bullets, Figure, Heading, Para, Table
 from ..formatting import mm
 from ..progress import Progress
 
-__all__ = ["GaitExperiment", "EXPERIMENT"]
+__all__ = ["GaitExperiment", "EXPERIMENT", "not_run"]
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,14 @@ def drawn(res: Results) -> tuple[str, ...]:
     return ("balance",) + (("balance_stills",) if x.stills is not None else ())
 
 
+def not_run(x) -> list[Block]:
+    """The section's body when its MuJoCo run could not happen (``x`` its result, or None)."""
+    why = x.reason if x is not None else "not run"
+    return [
+        Para(f"Not run here ({why}): it needs MuJoCo and the official models, `pip install 'icubkin[sim,official]'`.")
+    ]
+
+
 def _goal_rows(s: dict) -> list[list[str]]:
     words: dict[str, tuple[str, Callable[[Any], str], str]] = {
         "fell": ("fell", lambda v: "no" if v is False else "**yes**", "no"),
@@ -119,12 +127,7 @@ def section(res: Results) -> list[Block]:
     ]
     x = getattr(res, "gait", None)
     if x is None or not x.available:
-        why = x.reason if x is not None else "not run"
-        return head + [
-            Para(
-                f"Not run here ({why}): it needs MuJoCo and the official models, `pip install 'icubkin[sim,official]'`."
-            )
-        ]
+        return head + not_run(x)
     s = x.summary
     sq = s.get("squat", {})
     blocks: list[Block] = [

@@ -17,6 +17,7 @@ from ..common import Experiment, Results, Settings
 from ..document import Block, Bullets, Figure, Heading, Para, Table
 from ..formatting import mm
 from ..progress import Progress
+from .gait import not_run
 
 __all__ = ["EXPERIMENT", "FASTEST", "PUBLISHED_SPEEDS", "WalkingExperiment"]
 
@@ -128,12 +129,7 @@ def section(res: Results) -> list[Block]:
     head: list[Block] = [Heading(2, "Walking: the iCub in MuJoCo", "walking")]
     x = getattr(res, "walking", None)
     if x is None or not x.available:
-        why = x.reason if x is not None else "not run"
-        return head + [
-            Para(
-                f"Not run here ({why}): it needs MuJoCo and the official models, `pip install 'icubkin[sim,official]'`."
-            )
-        ]
+        return head + not_run(x)
     s = x.summary
     w = s["walk"]
     blocks: list[Block] = [
