@@ -80,7 +80,12 @@ class WalkSettings:
     follow a cubic whose position and speed are continuous at the ticks (to second order; else a
     linear ramp, whose speed steps at every tick: kv times the step shook the stance sole at 100 Hz,
     +-60 N); ``leg_kv`` [N m s/rad] the leg servos' damping (:func:`walk_sim`).
-    ``initial_double_support`` [s]: before the first lift-off.
+    ``initial_double_support`` [s]: before the first lift-off. ``start_at_width``: the robot starts
+    with its sole frames :attr:`step_width` apart (the standing pose's 0.14 m widened by the IK, the
+    CoM over their middle), so that the first step starts as every later one does. From the
+    standing pose's 0.14 m the first stance foot takes the weight with the CoM 20 mm from its ZMP
+    point (47 mm at later lift-offs): its hip roll servo saturated at 37 N m 70 ms after the first
+    lift-off and the ZMP reached the sole's inner edge (docs/walking.md, "The lift-off dip").
 
     The stabilizer (the feedback on the measured state, :meth:`without_feedback` switches it off):
     ``dcm_gain`` ``k`` of the DCM term ``k (xi_plan - xi)`` added to the CoM target, the measured DCM
@@ -124,6 +129,7 @@ class WalkSettings:
     force_gain: float = 0.0
     force_leak: float = 1.0
     force_clip: float = 0.005
+    start_at_width: bool = True
 
     def without_feedback(self) -> WalkSettings:
         """These settings with the stabilizer switched off (the load feedforward stays: it is no
@@ -231,6 +237,27 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
     return np.array([[c, -sn, 0.0], [sn, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+def _stance_at_width(solver, tree, q: np.ndarray, width: float) -> np.ndarray:
+    """The standing pose ``q`` with its sole frames ``width`` [m] apart (each moved sideways by
+    half the difference, flat, on the floor), the CoM back over their middle, the pelvis upright."""
+    T_l, T_r = tree.fk(q, "l_sole"), tree.fk(q, "r_sole")
+    mid = 0.5 * (T_l[:3, 3] + T_r[:3, 3])
+    axis = (T_l[:3, 3] - T_r[:3, 3]) / np.linalg.norm(T_l[:3, 3] - T_r[:3, 3])
+    goal_l, goal_r = T_l.copy(), T_r.copy()
+    goal_l[:3, 3] = mid + 0.5 * width * axis
+    goal_r[:3, 3] = mid - 0.5 * width * axis
+    com = tree.com(q)
+    com[:2] = mid[:2]
+    R = tree.fk(q, "root_link")
+    tasks = [
+        wb.ComTask(com, cost=100.0),
+        wb.FrameTask("root_link", R, weights=[0, 0, 0, 10, 10, 10]),
+        wb.PostureTask(q, 0.01),
+    ]
+    res = solver.solve(q, tasks, hard=[wb.FrameTask("l_sole", goal_l), wb.FrameTask("r_sole", goal_r)], max_iter=2000)
+    return res.q
+
+
 class _Controller:
     """The reference robot, the plan and the IK of one walk."""
 
@@ -241,6 +268,8 @@ class _Controller:
         self.solver = wb.WholeBody(tree, [avoid], limit_gain=s.limit_gain)
         q = standing_q(tree)
         q[2] += SOLE_CLEARANCE
+        if s.start_at_width:
+            q = _stance_at_width(self.solver, tree, q, s.step_width)
         self.q0, self.q, self.tree, self.s = q, q.copy(), tree, s
         t0 = time.perf_counter()
         self.plan = walk_plan(tree, q, s)

@@ -1,7 +1,7 @@
 """Gait stability in motion: the official iCub walking in MuJoCo (``icubkin walk``, :mod:`icubkin.sim.walk`).
 
 The full report walks the issue's 10 steps of 0.1 m and 0.9 s, then the fastest setting found in
-docs/walking.md (0.2 m steps of 0.75 s), both measured here from MuJoCo's state and contact forces
+docs/walking.md (0.2 m steps of 0.8 s), both measured here from MuJoCo's state and contact forces
 (:func:`icubkin.sim.walk_report.summary`), beside the iCub's published walking speeds; a quick
 report walks 2 steps and skips the fast walk. Without MuJoCo or ``icub-models`` the section says so.
 World frame of the floating-base tree (z up, floor z = 0, the robot faces -x), metres, seconds.
@@ -22,7 +22,7 @@ from .gait import not_run
 __all__ = ["EXPERIMENT", "FASTEST", "PUBLISHED_SPEEDS", "WalkingExperiment"]
 
 #: The fastest step (length [m], duration [s]) that walked 10 steps in docs/walking.md's speed table.
-FASTEST = (0.2, 0.75)
+FASTEST = (0.2, 0.8)
 #: The iCub's published walking speeds [m/s] with walking-controllers, as the issue cites them.
 PUBLISHED_SPEEDS = (0.28, 0.41)
 
@@ -115,7 +115,7 @@ def _goal_rows(s: dict) -> list[list[str]]:
 
 def _fast_line(f: dict) -> str:
     if not f:
-        return "The quick report skips the fast walk (icubkin walk --step-length 0.2 --step-duration 0.75)."
+        return "The quick report skips the fast walk (icubkin walk --step-length 0.2 --step-duration 0.8)."
     speed = f["mean_speed_m_s"]
     return (
         f"The fastest setting found (docs/walking.md), {FASTEST[0]:g} m steps of {FASTEST[1]:g} s: "
@@ -160,11 +160,12 @@ def section(res: Results) -> list[Block]:
             + [_fast_line(x.fast)]
         ),
         Para(
-            "What it depends on (docs/walking.md has the tables): without the stabilizer the straight walk survives "
-            "with the ZMP at the soles' edges and the turn falls; the least margin is set by the lift-off transients, "
-            "when the stance hip's roll servo takes the swing leg's weight and the DCM stabilizer answers the "
-            "structure's 10 Hz vibration: a 0.1 s change of the initial double support, the servo damping or the step "
-            "length moves a dip below 10 mm from one step to another.",
+            "What it depends on (docs/walking.md has the tables): without the stabilizer the walk falls; the robot "
+            "first widens its stance to the plan's 0.16 m (from the standing pose's 0.14 m the first stance hip's "
+            "roll servo saturated and the ZMP came within 1.7 mm of the sole's edge); the least margin is then set by "
+            "the lift-off transients, when the stance leg takes the swing leg's weight and the DCM stabilizer answers "
+            "the structure's 10 Hz vibration: one change at a time around these settings (the initial double "
+            "support, the servo damping, the step length), 9 of 18 variants dip below 10 mm for 1-2 ms at a lift-off.",
             "finding",
         ),
         Figure("walk", "The walk from above with the planned and measured ZMP, the CoM against the plan, the forces."),
