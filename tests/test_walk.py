@@ -93,3 +93,21 @@ def test_no_feedback_switches_the_stabilizer_off():
     assert off.dcm_gain == off.zmp_gain == off.com_fb_gain == 0.0
     assert replace(off, dcm_gain=s.dcm_gain) == replace(s, zmp_gain=0.0, com_fb_gain=0.0)
     assert walk_report.GOALS  # the goals the CLI's exit status reports
+
+
+def test_the_walk_starts_at_its_width_or_says_why_not():
+    """The robot widens its stance to the plan's width before the first step; a width the legs
+    cannot stand at is refused with the reason, not walked from a wrong pose."""
+    s = walk.WalkSettings(steps=2)
+    sim = walk.walk_sim(s)
+    ctrl = walk._Controller(sim, s)
+    T_l, T_r = (ctrl.tree.fk(ctrl.q0, f) for f in ("l_sole", "r_sole"))
+    assert abs(np.linalg.norm(T_l[:3, 3] - T_r[:3, 3]) - s.step_width) < 1e-4
+    # flat, on the same floor, to the whole-body solver's success tolerance (0.1 mm, 1 mrad)
+    assert abs(T_l[2, 3] - T_r[2, 3]) < 1e-4 and abs(T_l[2, 2] - 1.0) < 1e-6
+    mid = 0.5 * (T_l[:2, 3] + T_r[:2, 3])
+    assert np.linalg.norm(ctrl.tree.com(ctrl.q0)[:2] - mid) < 2e-3
+    from icubkin.walking import WalkingError
+
+    with pytest.raises(WalkingError, match="cannot stand with the soles"):
+        walk.run_walk(replace(s, width=0.6), sim=sim)

@@ -46,6 +46,7 @@ from .. import walking
 from .. import wholebody as wb
 from ..robots.icub.official import icub_urdf_model
 from ..robots.icub.poses import standing_q
+from ..walking import WalkingError
 from .balance import SOLE_CLEARANCE, sole_sample
 from .official_sim import SOLE_GEOMS, OfficialSim, ServoSettings
 
@@ -254,7 +255,13 @@ def _stance_at_width(solver, tree, q: np.ndarray, width: float) -> np.ndarray:
         wb.FrameTask("root_link", R, weights=[0, 0, 0, 10, 10, 10]),
         wb.PostureTask(q, 0.01),
     ]
-    res = solver.solve(q, tasks, hard=[wb.FrameTask("l_sole", goal_l), wb.FrameTask("r_sole", goal_r)], max_iter=2000)
+    hard = [wb.FrameTask("l_sole", goal_l), wb.FrameTask("r_sole", goal_r)]
+    res = solver.solve(q, tasks, hard=hard, goals=hard, max_iter=2000)
+    if not res.success:
+        raise WalkingError(
+            f"cannot stand with the soles {width:g} m apart ({res.reason}; the soles {res.pos_error * 1e3:.1f} mm "
+            "from their places): a width nearer the standing pose's, or start_at_width=False"
+        )
     return res.q
 
 
