@@ -90,7 +90,7 @@ PERIOD, TRAJ_TIME, TOLERANCE = 0.01, 2.0, 1e-2
 GAMMA, GUARD_RATIO = 0.05, 0.1
 #: gamma of the straight setting (``task_rows="controlled"``): a damping of 1e-3 m^2 (about 3 cm).
 #: Chosen on Pattacini's p2p (kinematic, 20 moves): the largest path deviation is 28.9 mm at gamma 1,
-#: 9.2 mm at 300, 5.7 mm at 1e3, 1.3 mm at 1e4; 1e3 keeps twice the 10 mm goal's margin with a
+#: 9.2 mm at 300, 5.7 mm at 1e3, 1.3 mm at 1e4; 1e3 stays 4.3 mm under the 10 mm goal with a
 #: damping still far from zero at a singularity.
 STRAIGHT_GAMMA = 1000.0
 #: iKinInv.cpp, ``computeWeight``: the tanh's slope over one guard width.

@@ -209,7 +209,7 @@ def summary(run: WalkRun, wall_s: float | None = None) -> dict:
             ok = v == b
         else:
             ok = v is not None and (v >= b if op == ">=" else v <= b if op == "<=" else v < b)
-        goals[key] = {"goal": f"{op} {b}", "value": v, "passed": bool(ok)}
+        goals[key] = {"goal": f"{op} {b}", "op": op, "bound": b, "value": v, "passed": bool(ok)}
     out["goals"] = goals
     out["passed"] = all(g["passed"] for g in goals.values())
     return out

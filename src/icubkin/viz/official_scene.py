@@ -207,6 +207,8 @@ class OfficialViewer:
         whole_body: bool = False,
         replay=None,
     ):
+        if whole_body and replay is not None:
+            raise IcubkinError("the whole-body mode and the walk replay cannot be shown together")
         viser = _require_viser()
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         try:
@@ -227,9 +229,6 @@ class OfficialViewer:
         gui = self.server.gui
         self.whole_body = None
         self.replay = None
-        if whole_body and replay is not None:
-            self.server.stop()
-            raise IcubkinError("the whole-body mode and the walk replay cannot be shown together")
         if replay is not None:
             from .walk_replay import WalkReplay
 

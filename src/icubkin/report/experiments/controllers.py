@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ...control import pattacini
+from ...control.cartesian import GAMMA, STRAIGHT_GAMMA
 from ...control.protocol_metrics import goals, summarise
 from ...robots.icub import icub
 from ...robots.icub.poses import TORSO_JOINTS
@@ -25,8 +26,8 @@ from ..progress import Progress
 __all__ = ["ControllersExperiment", "EXPERIMENT"]
 
 CONTROLLERS = (
-    ("minjerk", "minimum jerk (iKin, gamma 0.05)"),
-    ("minjerk-straight", "minimum jerk, straight (gamma 1e3, position rows)"),
+    ("minjerk", f"minimum jerk (iKin, gamma {GAMMA:g})"),
+    ("minjerk-straight", f"minimum jerk, straight (gamma {STRAIGHT_GAMMA:g}, position rows)"),
     ("resolved-rate", "resolved rate (the seed's)"),
 )
 
@@ -108,7 +109,7 @@ def section(res: Results) -> list[Block]:
             "lemniscate), kinematic plant, 10 ms period, the right arm of the v2 model with the torso frozen, "
             "position only, iKin's arm constraints on (icubkin control runs the whole protocol, in MuJoCo too). "
             "The minimum-jerk controller runs twice: as iKin ships it, and with its blend weight gamma raised to "
-            "1e3 over the three position rows only, which makes its task-space term dominate."
+            f"{STRAIGHT_GAMMA:g} over the three position rows only, which makes its task-space term dominate."
         ),
         Table(
             [
@@ -127,8 +128,8 @@ def section(res: Results) -> list[Block]:
             "The minimum-jerk controller's hand speed is a bell, its joints stay far below their limits and iKin's "
             "rows hold; the resolved-rate controller's speed jumps at every move's start and its answers break the "
             f"rows. On point to point, iKin's setting {verdict(mj)} ({mm(mj['path_deviation_max_m'])} from the "
-            "line): its blend is a damped least-squares step with damping 1/gamma = 20 m^2 against the arm's "
-            "J J^T of about 0.1 m^2, so the hand follows the joint-space line, and no joint target does "
+            f"line): its blend is a damped least-squares step with damping 1/gamma = {1 / GAMMA:g} m^2 against "
+            "the arm's J J^T of about 0.1 m^2, so the hand follows the joint-space line, and no joint target does "
             "better than 21 mm on these moves (docs/control.md). The straight setting "
             f"{verdict(st)} ({mm(st['path_deviation_max_m'])}).",
             "finding",

@@ -102,11 +102,8 @@ def _value(key: str, v) -> str:
 def _goal_rows(s: dict) -> list[list[str]]:
     rows = []
     for key, g in s["goals"].items():
-        op, bound = g["goal"].split(" ", 1)  # walk_report's "<op> <bound>"
-        b = {"False": False, "True": True}.get(bound, bound)
-        if not isinstance(b, bool):
-            b = float(b) if "." in bound else int(b)
-        sign = {"==": "", ">=": "≥ ", "<=": "≤ ", "<": "< "}[op]
+        b = g["bound"]
+        sign = {"==": "", ">=": "≥ ", "<=": "≤ ", "<": "< "}[g["op"]]
         goal = _value(key, b) if sign else ("no" if b is False else str(b))
         verdict = "met" if g["passed"] else "**missed**"
         rows.append([_WORDS.get(key, key), _value(key, g["value"]), sign + goal, verdict])
