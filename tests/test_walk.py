@@ -52,7 +52,7 @@ def test_the_cli_writes_its_files_and_meets_every_goal(two_steps):
     assert failed == {} and s["passed"] is True and rc == 0
     # a 2-step walk is judged on its steps, falls, margin and slip; the speed goal needs 10 steps
     assert set(s["goals"]) == {"fell", "steps_completed", "min_zmp_margin_m", "max_foot_slip_m"}
-    assert s["estimator"] == "truth (privileged)" and s["robot"] == "icub"
+    assert s["estimator"].startswith("leg odometry") and s["robot"] == "icub"  # the measurement alone
 
 
 def test_two_steps_do_not_fall(two_steps):
@@ -228,15 +228,17 @@ def test_the_walk_starts_at_its_width_or_says_why_not():
 
 @pytest.mark.slow
 def test_the_ten_step_walk_of_the_readme():
-    """10 steps of 0.1 m and 0.9 s: every goal met, the numbers the README quotes (to its digits)."""
+    """10 steps of 0.1 m and 0.9 s on leg odometry with the ankles' damping: every goal met, the
+    numbers the README quotes (to its digits); no footstep needed moving."""
     exp = WalkExperiment(WalkSettings(steps=10))
     s = exp.summary(exp.run())
     assert s["passed"] and s["steps_completed"] == 10 and not s["fell"]
     assert s["mean_speed_m_s"] == pytest.approx(0.105, abs=5e-4)
-    assert s["min_zmp_margin_m"] == pytest.approx(0.0149, abs=5e-5)
-    assert s["distance_m"] == pytest.approx(0.932, abs=5e-4)
-    assert s["max_foot_slip_m"] == pytest.approx(0.00065, abs=5e-6)
-    assert s["com_tracking_rms_m"] == pytest.approx(0.00147, abs=5e-6)
+    assert s["min_zmp_margin_m"] == pytest.approx(0.0156, abs=5e-5)
+    assert s["distance_m"] == pytest.approx(0.931, abs=5e-4)
+    assert s["max_foot_slip_m"] == pytest.approx(0.00066, abs=5e-6)
+    assert s["com_tracking_rms_m"] == pytest.approx(0.00168, abs=5e-6)
+    assert s["step_adjustments"] == []
 
 
 @pytest.mark.slow

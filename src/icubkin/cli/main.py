@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from ..errors import IcubkinError
-from . import balance, control, exchange, kinematics, reachability, report, sim, view, walk, warmup
+from . import balance, campaign, control, exchange, kinematics, reachability, report, sim, view, walk, warmup
 from .common import RAW, Parser, error_line
 
 EXAMPLES = """examples:
@@ -39,7 +39,7 @@ EXAMPLES = """examples:
 """
 
 #: The groups in the order of ``icubkin --help``.
-GROUPS = (report, kinematics, view, exchange, sim, balance, walk, control, reachability, warmup)
+GROUPS = (report, kinematics, view, exchange, sim, balance, walk, campaign, control, reachability, warmup)
 
 
 def build_parser() -> argparse.ArgumentParser:

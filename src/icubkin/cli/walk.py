@@ -92,10 +92,10 @@ def register(subparsers) -> None:
     p.add_argument("--no-feedback", action="store_true", help="switch the stabilizer off (open loop on the CoM)")
     p.add_argument(
         "--estimator",
-        default="truth",
+        default="odometry",
         choices=ESTIMATORS,
-        help="how the controller knows its base: truth (privileged: the simulator's, for comparison; "
-        "default for now) or odometry (the IMU, encoders and feet F/T alone)",
+        help="how the controller knows its base: odometry (default: the IMU, encoders and feet F/T "
+        "alone) or truth (privileged: the simulator's, for comparison only)",
     )
     p.add_argument(
         "--sensing",

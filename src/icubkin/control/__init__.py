@@ -1,9 +1,11 @@
 """Controllers and their contract with the robot: what a controller reads (:class:`Measurement`), what
 it sends (:class:`Command`), the plant and controller protocols, streaming references between ticks
-(:class:`JointStream`), the foot force difference control, and controllers built on the kinematics:
+(:class:`JointStream`), the foot force difference control, the ankles' damping control on the measured centres of
+pressure (:mod:`.ankle_damping`), and controllers built on the kinematics:
 the seed's resolved-rate velocity controller, iKin's minimum-jerk Cartesian controller
 (:mod:`.cartesian`), trajectories, Pattacini's protocol (:mod:`.pattacini`)."""
 
+from .ankle_damping import AnkleDamping, AnkleDampingSettings
 from .cartesian import CartesianLog, MinJerkCartesian, reach_pose
 from .command import Command, Controller, Plant
 from .force_difference import FootForceDifference
@@ -22,6 +24,8 @@ __all__ = [
     "JointStream",
     "StreamSettings",
     "FootForceDifference",
+    "AnkleDamping",
+    "AnkleDampingSettings",
     "ControllerParams",
     "ControllerLog",
     "reach",

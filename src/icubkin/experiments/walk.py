@@ -45,7 +45,7 @@ class WalkSettings:
     feedback: bool = True
     settle: float = 0.5
     disturbances: Disturbances = field(default_factory=Disturbances)
-    estimator: str = "truth"
+    estimator: str = "odometry"
     sensing: str = "exact"
 
     def __post_init__(self):
@@ -80,6 +80,13 @@ class WalkRun(LoggedRun):
     base_height0: float
     estimator: str = "truth"
     wall_s: float | None = None
+    footsteps: tuple = ()
+    adjustments: tuple = ()
+
+    @property
+    def steps(self) -> tuple:
+        """The footsteps as walked: the plan's, with any the step adjustment moved."""
+        return tuple(self.footsteps) or tuple(self.plan.steps)
 
 
 class WalkExperiment:
@@ -149,6 +156,8 @@ class WalkExperiment:
             float(q0[2]),
             estimator=ctrl.estimator.name,
             wall_s=time.perf_counter() - wall,
+            footsteps=ctrl.planner.footsteps(),
+            adjustments=tuple(a.describe() for a in ctrl.adjuster.history) if ctrl.adjuster else (),
         )
 
     def summary(self, run: WalkRun) -> dict:

@@ -56,7 +56,7 @@ def goals(run, speed_goal: float | None) -> list[Goal]:
     s = run.settings
     out = [
         Goal("fell", "==", False),
-        Goal("steps_completed", "==", len(run.plan.steps)),
+        Goal("steps_completed", "==", len(run.steps)),
         Goal("min_zmp_margin_m", ">=", 0.010),
         Goal("max_foot_slip_m", "<=", 0.005),
     ]
@@ -91,7 +91,7 @@ def landing_errors(run, contact: np.ndarray, t_fall: float | None) -> list[float
     the robot fell (None: never)."""
     done: list[float] = []
     window = run.plan.params.double_support
-    for step in run.plan.steps:
+    for step in run.steps:
         side = 0 if step.side == "l" else 1
         t_check = step.t_end + window
         if t_check > run.t[-1] or (t_fall is not None and t_fall <= t_check):
@@ -165,7 +165,7 @@ def _numbers(run) -> dict[str, Any]:
         "robot": run.settings.robot,
         "model": run.robot.name,
         "estimator": run.estimator,
-        "steps_planned": len(run.plan.steps),
+        "steps_planned": len(run.steps),
         "steps_completed": len(landings),
         "landing_error_m": landings,
         "max_landing_error_m": max(landings) if landings else None,
@@ -197,6 +197,7 @@ def _numbers(run) -> dict[str, Any]:
         "disturbances": disturbance_summary(run.settings.disturbances, t_fall),
         "sensing": run.settings.sensing,
         "estimation": estimation_errors(run) if run.log.ticks else None,
+        "step_adjustments": list(run.adjustments),
     }
 
 

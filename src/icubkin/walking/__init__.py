@@ -20,8 +20,9 @@ the soles' contact boxes; poses are the sole frames'. Units SI. docs/walking.md 
 """
 
 from ..wholebody.humanoid import soles_of
+from .adjusting import Adjustment, FootstepAdjuster, StepAdjustSettings
 from .controller import ESTIMATORS, TickRecord, WalkingController
-from .footsteps import Footstep, FootstepPlan, in_place, planar_pose, straight, turn, yaw_of
+from .footsteps import Footstep, FootstepPlan, SwingResume, in_place, planar_pose, straight, turn, yaw_of
 from .lipm import com_of_dcm, dcm_of_zmp, lipm_closed_form, lipm_of_zmp, preview_control
 from .params import WalkingError, WalkParams
 from .pattern import StartState, plan_from_state, plan_walk
@@ -30,6 +31,7 @@ from .planner import DcmPlanner
 from .plot import plot_plan
 from .settings import StabilizerSettings, TrackingSettings, WalkingSettings
 from .stabilizer import DcmStabilizer, ZmpComStabilizer
+from .step_adjust import StepAdjuster, StepAdjustment, StepBounds, StepWeights, nominal_offset
 from .swing import lift_profile, minimum_jerk, swing_poses
 
 __all__ = [
@@ -68,4 +70,13 @@ __all__ = [
     "lift_profile",
     "minimum_jerk",
     "plot_plan",
+    "StepAdjuster",
+    "StepAdjustment",
+    "StepBounds",
+    "StepWeights",
+    "nominal_offset",
+    "FootstepAdjuster",
+    "StepAdjustSettings",
+    "Adjustment",
+    "SwingResume",
 ]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..control.ankle_damping import AnkleDamping
 from ..control.command import Command
 from ..control.force_difference import FootForceDifference
 from ..control.measurement import Measurement
@@ -35,6 +36,7 @@ from ..estimation import FootWrenches, LegOdometry, PrivilegedEstimator
 from ..model.humanoid import Humanoid
 from ..options import count
 from ..wholebody.humanoid import soles_of, solver_for
+from .adjusting import FootstepAdjuster
 from .footsteps import straight, turn
 from .plan import WalkPlan
 from .planner import DcmPlanner
@@ -98,6 +100,11 @@ class WalkingController:
         self.force = FootForceDifference(st.force_gain, st.force_leak, st.force_clip)
         cols = robot.tree.columns(robot.actuated)
         self.stream = JointStream(settings.stream, cols, self.substeps, self.dt)
+        self.ankle = AnkleDamping(robot, settings.ankle, robot.actuated) if settings.ankle else None
+        self.adjuster = FootstepAdjuster(settings.adjust) if settings.adjust else None
+        inward = (-1.0, 1.0)  # the sole frames' y points left: inward is -y for the left foot
+        zx, zy = settings.params.zmp_offset
+        self._cop_goal = np.array([[zx, side * zy] for side in inward])  # each foot's ZMP point, its sole frame
         self.tracker: WalkTracker | None = None
         self.last_tick: TickRecord | None = None
         self.ticked = False
@@ -121,9 +128,10 @@ class WalkingController:
         self.tracker = WalkTracker(self.robot, self.solver, self.s.tracking, q)
         self.estimator.reset(measurement, q)
         self.stream.reset(q)
-        for part in (self.dcm, self.zmp_com, self.force):
-            part.reset()
-        self.planner.plan = None
+        for part in (self.dcm, self.zmp_com, self.force, self.ankle, self.adjuster):
+            if part is not None:
+                part.reset()
+        self.planner.plan, self.planner.plans = None, []
         self.last_tick, self.ticked, self._n = None, False, 0
         self._zmp = (np.zeros(2), 0)  # a previous run's samples must not reach this run's first tick
         self._t0 = float(measurement.t)
@@ -174,18 +182,33 @@ class WalkingController:
             self._tick(measurement)
             self.stream.tick(previous, tr.q)
         self._n += 1
-        return self.stream.command(k, measurement.tau)
+        command = self.stream.command(k, measurement.tau)
+        if self.ankle is None:
+            return command
+        w = self.feet.sole_wrenches(measurement)
+        self.ankle.step(w, self.feet.centres_of_pressure(w), self._cop_goal, self.period)
+        return self.ankle.apply(command)
 
     def _tick(self, m: Measurement) -> None:
         tr, plan, dt = self._tracker(), self.planner.plan, self.dt
         if plan is None:  # nothing to walk: hold the reference
             self.last_tick = None
             return
+        state = self.estimator.state(self._t0 + self._n * self.period)  # now, on the controller's clock
+        dcm = state.dcm(plan.omega)
         N = len(plan)
         i = plan.index(m.t)
         j, i_now, k_prev = min(i + 1, N - 1), min(i, N - 1), int(np.clip(i - 1, 0, N - 1))
-        state = self.estimator.state(self._t0 + self._n * self.period)  # now, on the controller's clock
-        dcm = state.dcm(plan.omega)
+        dcm_shift = self.dcm.step(plan.dcm[i_now], dcm) if self.dcm.active else None
+        if self.adjuster is not None:
+            error = -self.dcm.error if self.dcm.active else dcm - plan.dcm[i_now]  # measured minus planned
+            moved = self.adjuster.adjust(self.planner, m.t, state.com, state.com_vel, error)
+            if moved is not None:  # the new plan's DCM starts on the measured one: no error left
+                plan, N = moved, len(moved)
+                i = plan.index(m.t)
+                j, i_now, k_prev = min(i + 1, N - 1), min(i, N - 1), int(np.clip(i - 1, 0, N - 1))
+                self.dcm.reset()
+                dcm_shift = self.dcm.step(plan.dcm[i_now], dcm) if self.dcm.active else None
         forces = self.feet.vertical(m) if self.force.gain > 0.0 else np.zeros(2)
         zmp = self._tick_zmp()
         offset = self.zmp_com.step(plan.zmp[k_prev], zmp, plan.com[k_prev], state.com, dt)
@@ -193,9 +216,10 @@ class WalkingController:
         if plan.contact[k_prev].all():
             share = self.force.share_between(plan.zmp[k_prev], plan.left[k_prev][:3, 3], plan.right[k_prev][:3, 3])
         dz = self.force.step(forces[0], forces[1], share, dt)
-        dcm_shift = self.dcm.step(plan.dcm[i_now], dcm) if self.dcm.active else None
         com_cmd, target = tr.com_target(plan, j, offset, dcm_shift, dt)
         ok = tr.tick(plan, j, target, dz, dt)
+        if self.ankle is not None:
+            self.ankle.axes(state.q)
         contact = plan.contact[i_now] if self.estimator.contact is None else self.estimator.contact
         self.last_tick = TickRecord(
             m.t,

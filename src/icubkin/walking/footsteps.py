@@ -29,20 +29,47 @@ import numpy as np
 from ..options import count
 from .params import WalkingError, WalkParams
 
-__all__ = ["Footstep", "FootstepPlan", "straight", "turn", "in_place", "yaw_of", "planar_pose"]
+__all__ = ["Footstep", "SwingResume", "FootstepPlan", "straight", "turn", "in_place", "yaw_of", "planar_pose"]
 
 SIDES = ("l", "r")
 
 
 @dataclass(frozen=True)
+class SwingResume:
+    """Where a swing re-targeted in flight continues from: at time ``t`` [s] the sole is at ``pose``
+    (4, 4, world frame) moving at ``velocity`` (3,) [m/s] and turning at ``yaw_rate`` [rad/s] about
+    the world z axis, ``phase`` (in [0, 1)) of the way through its lift profile; ``floor`` [m] the
+    height its lift profile stands on (the footprints' height before the re-target)."""
+
+    t: float
+    pose: np.ndarray
+    velocity: np.ndarray
+    yaw_rate: float
+    phase: float
+    floor: float
+
+    def __post_init__(self):
+        for name, shape in (("pose", (4, 4)), ("velocity", (3,))):
+            a = np.asarray(getattr(self, name), dtype=float)
+            if a.shape != shape or not np.all(np.isfinite(a)):
+                raise WalkingError(f"SwingResume.{name} must be a finite {shape} array, got shape {a.shape}")
+            object.__setattr__(self, name, a)
+        if not 0.0 <= self.phase < 1.0:
+            raise WalkingError(f"SwingResume.phase must be in [0, 1), got {self.phase}")
+
+
+@dataclass(frozen=True)
 class Footstep:
     """One step: the foot ``side`` ("l" or "r") lifts off at ``t_start`` [s] and lands at ``t_end``
-    [s] with its sole frame at ``pose`` (4, 4) in the world frame."""
+    [s] with its sole frame at ``pose`` (4, 4) in the world frame. ``resume``: for a swing whose
+    landing changed in flight, where the swing continues from (:class:`SwingResume`; None: the swing
+    goes from its lift-off footprint to ``pose``)."""
 
     side: str
     pose: np.ndarray
     t_start: float
     t_end: float
+    resume: SwingResume | None = None
 
     def __post_init__(self):
         if self.side not in SIDES:
@@ -53,6 +80,8 @@ class Footstep:
         object.__setattr__(self, "pose", T)
         if not (math.isfinite(self.t_start) and math.isfinite(self.t_end) and self.t_end > self.t_start >= 0.0):
             raise WalkingError(f"a footstep needs 0 <= t_start < t_end, got t_start={self.t_start}, t_end={self.t_end}")
+        if self.resume is not None and not self.t_start <= self.resume.t < self.t_end:
+            raise WalkingError(f"a swing resumes within its swing, not at {self.resume.t:g} s")
 
     @property
     def duration(self) -> float:

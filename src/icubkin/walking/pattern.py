@@ -48,9 +48,9 @@ from .footsteps import SIDES, Footstep, FootstepPlan
 from .lipm import com_of_dcm, dcm_of_zmp, preview_control
 from .params import WalkingError, WalkParams
 from .plan import Method, WalkPlan, contact_polygon, polygons_overlap
-from .swing import minimum_jerk, minimum_jerk_rate, swing_poses
+from .swing import minimum_jerk, minimum_jerk_rate, resumed_swing_poses, swing_poses
 
-__all__ = ["StartState", "plan_walk", "plan_from_state"]
+__all__ = ["StartState", "plan_walk", "plan_from_state", "zmp_point"]
 
 _EPS = 1e-9  # [s] event times within this of a sample count as on it
 
@@ -90,7 +90,9 @@ def _footprints(steps: Sequence[Footstep], left: np.ndarray, right: np.ndarray):
     return out, current
 
 
-def _zmp_point(pose: np.ndarray, side: str, offset) -> np.ndarray:
+def zmp_point(pose: np.ndarray, side: str, offset) -> np.ndarray:
+    """(2,) [m] the ZMP point of the ``side`` ("l"/"r") sole at ``pose`` (4, 4), world frame: ``offset``
+    (:attr:`WalkParams.zmp_offset`, forward and inward) from its sole frame."""
     inward = -1.0 if side == "l" else 1.0  # the sole frame's y points left
     return pose[:2, 3] + pose[:2, :2] @ np.array([offset[0], inward * offset[1]])
 
@@ -142,7 +144,7 @@ def _zmp_reference(t, plan_steps, seq, final, p: WalkParams, start: StartState, 
     the knots ``(times (K,), values (K, 2))``."""
     knots, values = [start.t if start.knot_t is None else start.knot_t], [start.zmp]
     for i, (s, (stance, T_st, _)) in enumerate(zip(plan_steps, seq)):
-        point = _zmp_point(T_st, stance, p.zmp_offset)
+        point = zmp_point(T_st, stance, p.zmp_offset)
         if s.t_start <= start.t + _EPS:  # a swing in progress: the ZMP stays on its stance foot
             knots.append(s.t_end)
             values.append(point)
@@ -157,8 +159,8 @@ def _zmp_reference(t, plan_steps, seq, final, p: WalkParams, start: StartState, 
     last = plan_steps[-1]
     other = last.side
     stance_last = "r" if other == "l" else "l"
-    a = _zmp_point(final[stance_last], stance_last, p.zmp_offset)
-    b = _zmp_point(final[other], other, p.zmp_offset)
+    a = zmp_point(final[stance_last], stance_last, p.zmp_offset)
+    b = zmp_point(final[other], other, p.zmp_offset)
     knots.append(T_end)
     values.append(a + p.final_offset * (b - a))
     K, V = np.array(knots), np.array(values)
@@ -183,6 +185,9 @@ def _contacts_and_poses(t, plan_steps, seq, left, right, p: WalkParams, start: S
         poses[s.side][after] = s.pose
     for s, (_, _, T_before) in zip(plan_steps, seq):
         swing = (t > s.t_start + _EPS) & (t < s.t_end - _EPS)
+        if s.resume is not None:  # re-targeted in flight: from where the foot was then
+            poses[s.side][swing] = resumed_swing_poses(s.resume, s.pose, t[swing], s.t_end, p.step_height, p.apex_time)
+            continue
         sw = (t[swing] - s.t_start) / s.duration
         poses[s.side][swing] = swing_poses(T_before, s.pose, sw, p.step_height, p.apex_time)
     return contact, phase, poses

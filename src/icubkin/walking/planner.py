@@ -15,6 +15,7 @@ World frame: z up, the floor under the contact boxes; times absolute [s]; SI uni
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -36,7 +37,8 @@ class DcmPlanner:
         dt: the sample period [s] (the tracker's period).
         method: "dcm" (default) or "preview" (from rest only).
 
-    State: :attr:`plan` (the current :class:`WalkPlan`, None before :meth:`plan_walk`).
+    State: :attr:`plan` (the current :class:`WalkPlan`, None before :meth:`plan_walk`) and
+    :attr:`plans` (every plan since the last :meth:`plan_walk`, the current one last).
     """
 
     def __init__(self, params: WalkParams, soles: tuple[Sole, Sole], dt: float, method: str = "dcm"):
@@ -45,11 +47,23 @@ class DcmPlanner:
         self.dt = float(dt)
         self.method = method
         self.plan: WalkPlan | None = None
+        self.plans: list[WalkPlan] = []
 
     def plan_walk(self, steps: FootstepPlan, com, t0: float = 0.0) -> WalkPlan:
         """The walk of ``steps`` from the CoM ``com`` (3,) at rest at time ``t0`` [s]; becomes :attr:`plan`."""
         self.plan = plan_walk(steps, self.params, com, dt=self.dt, soles=self.soles, method=self.method, t0=t0)
+        self.plans = [self.plan]
         return self.plan
+
+    def footsteps(self) -> tuple[Footstep, ...]:
+        """The walk's footsteps as they are now: those each plan landed before the next replaced it,
+        then the current plan's (a footstep moved in flight appears once, as it was last planned)."""
+        out: list[Footstep] = []
+        for plan, after in zip(self.plans, self.plans[1:]):
+            out += [s for s in plan.steps if s.t_end <= after.t0 + 1e-9]
+        if self.plans:
+            out += list(self.plans[-1].steps)
+        return tuple(out)
 
     def remaining(self, t: float) -> tuple[Footstep, ...]:
         """The current plan's footsteps that have not landed by ``t`` [s] (the swing in progress first)."""
@@ -57,7 +71,9 @@ class DcmPlanner:
             raise WalkingError("no walk planned yet: plan_walk(...) first")
         return tuple(s for s in self.plan.steps if s.t_end > t + 1e-9)
 
-    def replan(self, t: float, com, com_vel, steps: Sequence[Footstep] | None = None) -> WalkPlan:
+    def replan(
+        self, t: float, com, com_vel, steps: Sequence[Footstep] | None = None, *, zmp_margin: float | None = None
+    ) -> WalkPlan:
         """A new plan from time ``t`` [s], the CoM ``com`` (3,) [m] moving at ``com_vel`` (3,) [m/s].
 
         ``steps``: the footsteps from ``t`` on (absolute times); default :meth:`remaining`. A swing in
@@ -85,7 +101,9 @@ class DcmPlanner:
         K, V = plan.knots if plan.knots is not None else (np.array([t0]), plan.zmp[k][None])
         j = int(np.searchsorted(K, t0 + 1e-9, side="right")) - 1  # the reference's segment in progress
         start = StartState(t0, np.asarray(com, float), np.asarray(com_vel, float), V[j].copy(), knot_t=float(K[j]))
+        params = self.params if zmp_margin is None else replace(self.params, zmp_margin=float(zmp_margin))
         self.plan = plan_from_state(
-            FootstepPlan(left, right, todo), self.params, start, dt=self.dt, soles=self.soles, method=self.method
+            FootstepPlan(left, right, todo), params, start, dt=self.dt, soles=self.soles, method=self.method
         )
+        self.plans.append(self.plan)
         return self.plan

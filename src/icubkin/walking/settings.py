@@ -16,8 +16,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..control.ankle_damping import AnkleDampingSettings
 from ..control.streaming import StreamSettings
 from ..options import positive
+from .adjusting import StepAdjustSettings
 from .params import WalkParams
 
 __all__ = ["TrackingSettings", "StabilizerSettings", "WalkingSettings"]
@@ -81,7 +83,9 @@ class WalkingSettings:
     :attr:`WalkParams.width`, the CoM over the soles' middle, so the first step starts as every
     later one does. ``estimator``: how the controller knows the base: ``"odometry"``
     (:class:`~icubkin.estimation.LegOdometry`, from the measurement alone) or ``"truth"``
-    (privileged: the simulator's, for comparison only).
+    (privileged: the simulator's, for comparison only). ``ankle``: the feet's damping control on the
+    measured centres of pressure (:class:`~icubkin.control.AnkleDamping`; None: off). ``adjust``: step
+    adjustment from the measured DCM (:class:`~.adjusting.FootstepAdjuster`; None: the footsteps as planned).
     """
 
     params: WalkParams
@@ -90,8 +94,10 @@ class WalkingSettings:
     stream: StreamSettings
     start_at_width: bool = True
     estimator: str = "odometry"
+    ankle: AnkleDampingSettings | None = None
+    adjust: StepAdjustSettings | None = None
 
     def without_feedback(self) -> WalkingSettings:
-        """These settings with the stabilizer off (the load feed-forward stays: it is the servos'
-        gravity compensation, no feedback on the CoM)."""
-        return replace(self, stabilizer=self.stabilizer.without_feedback())
+        """These settings with the stabilizer, the ankles' damping and step adjustment off (the load feed-forward
+        stays: it is the servos' gravity compensation, no feedback on the CoM)."""
+        return replace(self, stabilizer=self.stabilizer.without_feedback(), ankle=None, adjust=None)

@@ -36,10 +36,13 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 
+from ...control.ankle_damping import AnkleDampingSettings
 from ...control.streaming import StreamSettings
 from ...model.humanoid import Humanoid
+from ...walking.adjusting import StepAdjustSettings
 from ...walking.params import WalkParams
 from ...walking.settings import StabilizerSettings, TrackingSettings, WalkingSettings
+from ...walking.step_adjust import StepBounds, StepWeights
 from .humanoid import joint_group
 
 __all__ = [
@@ -100,6 +103,16 @@ ICUB_WALKING = WalkingSettings(
         force_clip=0.005,
     ),
     stream=StreamSettings(feedforward=True, ff_filter=0.1, velocity_servo=True, hermite=True),
+    ankle=AnkleDampingSettings(damping=100.0, return_time=0.05, clip=0.05),
+    adjust=StepAdjustSettings(
+        bounds=StepBounds(length=(-0.10, 0.21), width=(0.16, 0.40), duration=(0.35, 0.70)),
+        weights=StepWeights(position=1.0, timing=0.01, offset=100.0),
+        ankle_room=0.015,
+        trigger=0.02,
+        retime_trigger=0.03,
+        freeze=0.1,
+        replan_margin=0.0,
+    ),
 )
 
 
