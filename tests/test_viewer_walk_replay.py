@@ -99,3 +99,24 @@ def test_cli_refuses_a_folder_without_a_log(tmp_path, capsys):
 
     assert main(["view", "--replay", str(tmp_path)]) == 2
     assert "no walk log" in capsys.readouterr().err
+
+
+def test_adjusted_footprints_and_pushes_are_drawn(tmp_path):
+    """A log whose third footstep was moved and which records a push: the replay finds the moved
+    footprint (where the foot landed) and the push's arrow (from the base, along the push, 2 cm per N s)."""
+    from icubkin.sim.disturbances import Disturbances, parse_push
+    from icubkin.viz.walk_replay import moved_footprints, push_arrows
+
+    run = WalkExperiment(WalkSettings(steps=2, disturbances=Disturbances(pushes=(parse_push("1.0:20:0.1:90"),)))).run()
+    walk_files.save_log(run, tmp_path / "walk_log.npz")
+    log = load_walk_log(tmp_path)
+    assert moved_footprints(log) == []  # a 20 N push moves no footstep
+    arrows = push_arrows(log)
+    assert arrows.shape == (1, 2, 3)
+    d = arrows[0, 1] - arrows[0, 0]
+    assert np.linalg.norm(d) == pytest.approx(0.02 * 20 * 0.1, rel=1e-6)
+    assert d[1] < 0.0 and abs(d[0]) < 1e-6  # 90 deg: the robot's left, -y for the iCub facing -x
+    log["steps_pose"] = log["steps_pose"].copy()
+    log["steps_pose"][1][:2, 3] += [0.0, 0.05]
+    moved = moved_footprints(log)
+    assert len(moved) == 1 and moved[0].shape == (4, 2)

@@ -268,3 +268,35 @@ def test_talos_walks_four_steps_with_the_same_controller(tmp_path):
     s = json.loads((tmp_path / "summary.json").read_text())
     assert code == 0 and s["passed"] and s["model"] == "talos"
     assert s["steps_completed"] == 4 and s["fell"] is False and s["min_zmp_margin_m"] >= 0.010
+
+
+@pytest.mark.slow
+def test_a_sideways_push_is_survived_with_a_wider_step(tmp_path):
+    """5 N s (100 N for 0.05 s) to the robot's left 0.09 s into a left swing: the step adjustment lands
+    the left foot more than 0.1 m further out, and the robot walks on (issue 21: a push survived)."""
+    rc = main(["walk", "--steps", "6", "--push", "2.7:100:0.05:90", "--out", str(tmp_path), "--no-render", "--json"])
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["disturbances"]["pushes"][0]["survived"] is True and not s["fell"] and s["steps_completed"] == 6
+    moved = [a for a in s["step_adjustments"] if a["applied"]]
+    assert moved and moved[0]["side"] == "l"
+    left = np.array([0.0, -1.0])  # the iCub faces -x: its left is -y
+    assert np.dot(moved[0]["shift_m"], left) > 0.1
+    log = np.load(tmp_path / "walk_log.npz")
+    third = log["steps_pose"][2][:2, 3] - log["planned_steps_pose"][2][:2, 3]
+    assert third @ left > 0.1  # the log keeps the footstep as walked beside the plan's
+    assert rc == (0 if s["passed"] else 1)
+
+
+@pytest.mark.slow
+def test_a_velocity_command_changed_while_walking_is_tracked(tmp_path):
+    """0.1 m a step, then 0.135 m from 2.5 s: every step from the second after the change within
+    0.03 m/s of the command (issue 21's goal), no fall."""
+    args = ["walk", "--steps", "7", "--command", "0:0.111:0:0", "--command", "2.5:0.15:0:0"]
+    main([*args, "--out", str(tmp_path), "--no-render", "--json"])
+    s = json.loads((tmp_path / "summary.json").read_text())
+    t = s["command_tracking"]
+    assert not s["fell"] and s["steps_completed"] == 7
+    assert t["changes"][0]["applied"] and t["command_speed_error_m_s"] <= 0.03
+    assert s["goals"]["command_speed_error_m_s"]["passed"]
+    fast = [r for r in t["steps"] if r["vx_cmd"] == 0.15]
+    assert len(fast) >= 3 and abs(fast[-1]["vx"] - 0.15) < 0.03

@@ -14,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from kinematic_walk import icub_on_kinematic_plant
 
 pytest.importorskip("icub_models")
 
@@ -163,15 +164,7 @@ def test_the_controller_steps_aside_on_the_kinematic_plant_when_its_estimate_say
     """Without MuJoCo: the kinematic plant walks the reference; at one tick of a swing the state
     estimate says the robot moves sideways (a push's effect on the measured DCM), and the controller
     moves the swing's landing once, keeps the swing foot continuous and lands it there."""
-    from icubkin.sim import KinematicPlant
-
-    robot = icub_humanoid()
-    settings = replace(ICUB_WALKING, stabilizer=replace(ICUB_WALKING.stabilizer, dcm_gain=0.0), ankle=None)
-    plant = KinematicPlant(robot)
-    ctrl = walking.WalkingController(robot, settings, plant.period)
-    q0 = ctrl.initial_posture()
-    plant.reset(q0)
-    ctrl.reset(plant.measure(), q0)
+    robot, plant, ctrl = icub_on_kinematic_plant()
     plan = ctrl.walk(4)
     step = plan.steps[1]
     t_push = step.t_start + 0.1

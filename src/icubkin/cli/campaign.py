@@ -44,6 +44,7 @@ def _campaign(args) -> int:
         push_duration=float(args.push_duration),
         model_errors=bool(args.model_errors),
         push_step=min(3, int(args.steps)),
+        step_adjustment=not args.no_step_adjustment,
     )
     s = run_campaign(settings, args.out, scheduler=args.scheduler, workers=args.workers)
     v = s["survival"]
@@ -76,6 +77,7 @@ def register(subparsers) -> None:
     p.add_argument("--impulse", default="7.5", help="push impulse [N s], or LO:HI drawn uniformly (0: no push)")
     p.add_argument("--push-duration", type=float, default=0.05, help="how long each push lasts [s] (default 0.05)")
     p.add_argument("--model-errors", action="store_true", help="masses, friction, offsets, delay, noise, a floor")
+    p.add_argument("--no-step-adjustment", action="store_true", help="keep the planned footsteps (for comparison)")
     p.add_argument("--scheduler", default=None, help="a running Dask scheduler's address (default: a LocalCluster)")
     p.add_argument("--workers", type=int, default=None, help="the LocalCluster's workers (default: one per core)")
     p.add_argument("--out", required=True, help="output folder (a campaign there is resumed)")

@@ -9,6 +9,7 @@ more than 5 mm in one stance, or for the iCub less than 0.1 m/s on a straight wa
 
 from __future__ import annotations
 
+from ..errors import IcubkinError
 from ..experiments.walk import SENSING
 from ..options import count, non_negative, positive
 from ..walking.controller import ESTIMATORS
@@ -23,6 +24,7 @@ EXAMPLES = [
     "walk --robot talos --steps 4 --out out/talos --json",
     "walk --steps 10 --estimator odometry --sensing robot --out out/sensed --no-render",
     "walk --steps 6 --push 3.0:150:0.05:90 --out out/push --no-render",
+    "walk --steps 12 --command 0:0.1:0:0 --command 4:0.15:0:0 --command 8:0.1:0:10 --out out/cmd --no-render",
     "walk --steps 10 --floor 'plate:x=0.5,height=0.005' --friction 0.5 --mass-noise 0.05 --seed 1 --out out/rough",
 ]
 
@@ -66,8 +68,21 @@ def _walk(args) -> int:
         disturbances=disturbances(args),
         estimator=args.estimator,
         sensing=args.sensing,
+        commands=_commands(args),
+        step_adjustment=not args.no_step_adjustment,
     )
     return run_experiment(WalkExperiment(settings), args, _line)
+
+
+def _commands(args) -> tuple:
+    from ..walking.commands import parse_command
+
+    commands = tuple(sorted((parse_command(c) for c in args.command or ()), key=lambda c: c.t))
+    if commands and (args.step_length is not None or args.turn):
+        raise IcubkinError("--command sets the footsteps: it does not go with --step-length or --turn")
+    if commands and commands[0].t > 0.0:
+        raise IcubkinError(f"the first --command starts the walk: its time must be 0, got {commands[0].t:g} s")
+    return commands
 
 
 def register(subparsers) -> None:
@@ -90,6 +105,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-render", action="store_true", help="skip the GIF (no OpenGL needed)")
     p.add_argument("--no-feedback", action="store_true", help="switch the stabilizer off (open loop on the CoM)")
+    p.add_argument("--no-step-adjustment", action="store_true", help="keep the planned footsteps whatever the DCM does")
     p.add_argument(
         "--estimator",
         default="odometry",
@@ -102,6 +118,13 @@ def register(subparsers) -> None:
         default="exact",
         choices=SENSING,
         help="exact sensors (default) or the robot's own noise and delay (robots/icub/sensing.py)",
+    )
+    p.add_argument(
+        "--command",
+        action="append",
+        metavar="T:VX:VY:WZ",
+        help="a velocity command from T [s]: VX forward and VY left [m/s], WZ turning left [deg/s]; "
+        "repeatable (the first, at 0, starts the walk; each later one re-plans the steps not yet lifted off)",
     )
     add_disturbances(p)
     add_json(p)

@@ -38,7 +38,7 @@ class CampaignSettings:
     """The campaign (see the module docstring): ``robot``, ``trials``, ``seed``, ``steps`` of each walk,
     ``impulse`` [N s] (a float, or a ``(lo, hi)`` range drawn uniformly; 0: no push), ``push_duration``
     [s], ``model_errors`` (the randomised world), ``push_step`` (the step whose phase the push is
-    drawn in, 1-based)."""
+    drawn in, 1-based), ``step_adjustment`` (False: the walks keep their footsteps, for comparison)."""
 
     robot: str = "icub"
     trials: int = 64
@@ -48,6 +48,7 @@ class CampaignSettings:
     push_duration: float = 0.05
     model_errors: bool = False
     push_step: int = 3
+    step_adjustment: bool = True
 
     def __post_init__(self):
         count(self.trials, "trials", minimum=1)
@@ -152,7 +153,11 @@ def run_trial(spec: TrialSpec) -> dict:
         seed=spec.error_seed,
     )
     world = Disturbances(pushes=pushes, errors=errors, floor=parse_floor(spec.floor), delay=spec.delay_ms * 1e-3)
-    exp = WalkExperiment(WalkSettings(robot=s.robot, steps=s.steps, disturbances=world, sensing=spec.sensing))
+    exp = WalkExperiment(
+        WalkSettings(
+            robot=s.robot, steps=s.steps, disturbances=world, sensing=spec.sensing, step_adjustment=s.step_adjustment
+        )
+    )
     summary = exp.summary(exp.run())
     survived = (not summary["fell"]) and summary["steps_completed"] == summary["steps_planned"]
     margin = summary["min_zmp_margin_m"]

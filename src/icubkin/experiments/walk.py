@@ -12,6 +12,7 @@ World frame of the robot's tree (z up, the floor z = 0). SI units.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -22,7 +23,7 @@ from ..model.humanoid import Humanoid
 from ..options import count, non_negative, positive
 from ..robots.profiles import robot_profile
 from ..sim.disturbances import Disturbances
-from ..walking import ESTIMATORS, WalkingController, WalkPlan
+from ..walking import ESTIMATORS, WalkingController, WalkingError, WalkPlan
 from .loop import LoggedRun, LoopLog, run_loop
 
 __all__ = ["WalkSettings", "WalkRun", "WalkExperiment", "SENSING"]
@@ -35,7 +36,10 @@ SENSING = ("robot", "exact")
 class WalkSettings:
     """The walk to run: ``robot`` (a :data:`icubkin.robots.profiles.ROBOTS` name), ``steps``, ``step_length`` [m]
     and ``step_duration`` [s] (None: the robot's), ``turn_deg`` (the heading change of the whole
-    walk), ``feedback`` (False: the stabilizer off), ``settle`` [s] simulated after the plan."""
+    walk), ``feedback`` (False: the stabilizer off), ``settle`` [s] simulated after the plan;
+    ``commands``: :class:`~icubkin.walking.VelocityCommand` s (the first starts the walk, each later one
+    is followed from its time on: the footsteps re-generated, the walk re-planned);
+    ``step_adjustment`` (False: the footsteps as planned, whatever the DCM does)."""
 
     robot: str = "icub"
     steps: int = 10
@@ -47,6 +51,8 @@ class WalkSettings:
     disturbances: Disturbances = field(default_factory=Disturbances)
     estimator: str = "odometry"
     sensing: str = "exact"
+    commands: tuple = ()
+    step_adjustment: bool = True
 
     def __post_init__(self):
         if self.sensing not in SENSING:
@@ -82,11 +88,54 @@ class WalkRun(LoggedRun):
     wall_s: float | None = None
     footsteps: tuple = ()
     adjustments: tuple = ()
+    command_changes: tuple = ()
+    plans: tuple = ()
+
+    def planned(self, name: str, t: np.ndarray) -> np.ndarray:
+        """The plan's ``name`` (``"com"``, ``"zmp"``, ...) at the times ``t`` (n,) [s], from the plan in
+        force at each (the last re-plan made by then: step adjustments and commands re-plan)."""
+        plans = self.plans or (self.plan,)
+        starts = np.array([p.t0 for p in plans])
+        which = np.clip(np.searchsorted(starts, t + 1e-9, side="right") - 1, 0, len(plans) - 1)
+        out = np.empty((len(t), *getattr(plans[0], name).shape[1:]))
+        for j, p in enumerate(plans):
+            rows = which == j
+            k = np.clip(np.rint((t[rows] - p.t0) / p.dt).astype(int), 0, len(p) - 1)
+            out[rows] = getattr(p, name)[k]
+        return out
 
     @property
     def steps(self) -> tuple:
         """The footsteps as walked: the plan's, with any the step adjustment moved."""
         return tuple(self.footsteps) or tuple(self.plan.steps)
+
+
+class _Commanded:
+    """The controller, told each later velocity command at its time (an operator's input, not a
+    measurement); records each change ``{t_s, vx, vy, wz, applied, reason}``."""
+
+    def __init__(self, ctrl, commands, max_step: float):
+        self.ctrl, self.pending, self.max_step = ctrl, list(commands), max_step
+        self.applied: list[dict] = []
+
+    @property
+    def ticked(self) -> bool:
+        return self.ctrl.ticked
+
+    @property
+    def last_tick(self):
+        return self.ctrl.last_tick
+
+    def step(self, m):
+        while self.pending and m.t >= self.pending[0].t - 1e-9 and self.ctrl.last_tick is not None:
+            c = self.pending.pop(0)
+            row = {"t_s": c.t, "vx": c.vx, "vy": c.vy, "wz": c.wz, "applied": True, "reason": ""}
+            try:
+                self.ctrl.command(c, self.max_step)
+            except WalkingError as e:
+                row.update(applied=False, reason=str(e))
+            self.applied.append(row)
+        return self.ctrl.step(m)
 
 
 class WalkExperiment:
@@ -109,6 +158,8 @@ class WalkExperiment:
         if s.step_length is not None:
             params = replace(params, step_length=s.step_length)
         w = replace(w, params=params, estimator=s.estimator)
+        if not s.step_adjustment:
+            w = replace(w, adjust=None)
         return w if s.feedback else w.without_feedback()
 
     def plant(self):
@@ -140,10 +191,15 @@ class WalkExperiment:
         plant.reset(q0)
         ctrl.reset(plant.measure(), q0)
         t0 = time.perf_counter()
-        plan = ctrl.walk(s.steps, s.step_length, s.turn_deg)
+        reach = ctrl.s.adjust.bounds.length[1] if ctrl.s.adjust is not None else math.inf
+        if s.commands:
+            plan = ctrl.walk(s.steps, command=s.commands[0], max_step=reach)
+        else:
+            plan = ctrl.walk(s.steps, s.step_length, s.turn_deg)
         plan_s = time.perf_counter() - t0
         ticks = len(plan) + round(s.settle * ctrl.s.tracking.rate)
-        log = run_loop(plant, ctrl, ticks * ctrl.substeps, keep_qpos=keep_qpos)
+        driver = _Commanded(ctrl, s.commands[1:], reach)
+        log = run_loop(plant, driver, ticks * ctrl.substeps, keep_qpos=keep_qpos)
         return WalkRun(
             s,
             ctrl.s,
@@ -157,6 +213,8 @@ class WalkExperiment:
             estimator=ctrl.estimator.name,
             wall_s=time.perf_counter() - wall,
             footsteps=ctrl.planner.footsteps(),
+            command_changes=tuple(driver.applied),
+            plans=tuple(ctrl.planner.plans),
             adjustments=tuple(a.describe() for a in ctrl.adjuster.history) if ctrl.adjuster else (),
         )
 

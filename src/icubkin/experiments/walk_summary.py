@@ -49,6 +49,7 @@ LANDING_TOL = 0.05  # [m] a landed sole box's centre from the planned one (a thi
 LANDING_EARLY = 0.05  # [s] a foot may touch down this much before its planned touch-down
 LANDING_WAIT = 0.05  # [s] the landed position is read this long after the first contact
 SPEED_STEPS = 10  # a straight walk this long or longer is judged on its mean speed
+COMMAND_TOL = 0.03  # [m/s] issue 21: each step's speed within this of the command, from the second step on
 
 
 def goals(run, speed_goal: float | None) -> list[Goal]:
@@ -60,10 +61,48 @@ def goals(run, speed_goal: float | None) -> list[Goal]:
         Goal("min_zmp_margin_m", ">=", 0.010),
         Goal("max_foot_slip_m", "<=", 0.005),
     ]
-    straight = s.turn_deg == 0.0 and run.plan.params.step_length > 0.0
+    straight = s.turn_deg == 0.0 and run.plan.params.step_length > 0.0 and not s.commands
     if speed_goal is not None and straight and s.steps >= SPEED_STEPS:
         out.insert(2, Goal("mean_speed_m_s", ">=", speed_goal))
+    if s.commands:
+        out.append(Goal("command_speed_error_m_s", "<=", COMMAND_TOL))
     return out
+
+
+def command_tracking(run) -> dict:
+    """Per step: the base's mean velocity over the step (from its lift-off to the next lift-off; the
+    last to its touch-down) in the step's heading (forward, left) against the command in force at its
+    lift-off; ``command_speed_error_m_s`` the largest forward error over the steps that start a
+    second step or later after a command (the first step after a change is the transition). The
+    lateral velocity sways from one foot to the other within a step, so it is judged over strides
+    (two steps); ``lateral_error_m_s`` likewise."""
+    commands = sorted(run.settings.commands, key=lambda c: c.t)
+    steps = run.steps
+    rows, judged_fwd, judged_lat = [], [], []
+    for k, st in enumerate(steps[:-1] if len(steps) > 1 else steps):
+        t0 = st.t_start
+        t1 = steps[k + 1].t_start if k + 1 < len(steps) else st.t_end
+        i0, i1 = (int(np.clip(np.searchsorted(run.t, x), 0, len(run.t) - 1)) for x in (t0, t1))
+        yaw = float(np.arctan2(st.pose[1, 0], st.pose[0, 0]))
+        fwd, left = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
+        v = (run.q[i1, :2] - run.q[i0, :2]) / max(t1 - t0, 1e-9)
+        active = [c for c in commands if c.t <= t0 + 1e-9]
+        c = active[-1] if active else commands[0]
+        since = sum(1 for s in steps[: k + 1] if s.t_start >= c.t - 1e-9)  # this step's rank after the change
+        row = {"t_s": t0, "vx_cmd": c.vx, "vx": float(v @ fwd), "vy_cmd": c.vy, "vy": float(v @ left)}
+        rows.append(row)
+        if since >= 2 or (c is commands[0] and k >= 1):
+            judged_fwd.append(abs(row["vx"] - c.vx))
+    for k in range(1, len(rows) - 1, 2):  # strides: the lateral sway cancels over two steps
+        a, b = rows[k], rows[k + 1]
+        if a["vy_cmd"] == b["vy_cmd"]:
+            judged_lat.append(abs(0.5 * (a["vy"] + b["vy"]) - a["vy_cmd"]))
+    return {
+        "steps": rows,
+        "command_speed_error_m_s": max(judged_fwd) if judged_fwd else None,
+        "lateral_error_m_s": max(judged_lat) if judged_lat else None,
+        "changes": list(run.command_changes),
+    }
 
 
 def _box_centre(run, side: int, T: np.ndarray) -> np.ndarray:
@@ -121,8 +160,8 @@ def contact_events(run, contact: np.ndarray) -> tuple[float | None, float | None
 
 
 def _com_plan_at(run, t: np.ndarray) -> np.ndarray:
-    p = run.plan
-    return p.com[np.clip(np.rint((t - p.t0) / p.dt).astype(int), 0, len(p) - 1)]
+    """The planned CoM at ``t`` from the plan in force then (a run without re-plans: its one plan)."""
+    return run.planned("com", t)
 
 
 def estimation_errors(run) -> dict[str, float]:
@@ -156,12 +195,12 @@ def _numbers(run) -> dict[str, Any]:
     distance = float((run.q[-1, :2] - run.q[0, :2]) @ _heading(run))
     t_lift, t_land = contact_events(run, contact)
     speed = distance / (t_land - t_lift) if t_lift is not None and t_land is not None and t_land > t_lift else None
-    in_plan = run.t <= run.plan.t_end
+    in_plan = run.t <= (run.plans or (run.plan,))[-1].t_end
     err = np.linalg.norm(run.com[in_plan] - _com_plan_at(run, run.t[in_plan]), axis=1)
     slips = contact_slips(run.t, contact, run.sole_pos)
     landings = landing_errors(run, contact, t_fall)
     ms = run.log.control_s * 1e3
-    return {
+    out: dict[str, Any] = {
         "robot": run.settings.robot,
         "model": run.robot.name,
         "estimator": run.estimator,
@@ -199,6 +238,11 @@ def _numbers(run) -> dict[str, Any]:
         "estimation": estimation_errors(run) if run.log.ticks else None,
         "step_adjustments": list(run.adjustments),
     }
+    if run.settings.commands:
+        tracking = command_tracking(run)
+        out["command_tracking"] = tracking
+        out["command_speed_error_m_s"] = tracking["command_speed_error_m_s"]
+    return out
 
 
 def summary(run, speed_goal: float | None = None) -> dict:

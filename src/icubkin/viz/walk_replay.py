@@ -3,7 +3,9 @@
 :class:`WalkReplay` reads an ``icubkin walk`` log (``walk_log.npz``, :func:`icubkin.experiments.walk_files.save_log`)
 and shows, in an :class:`~icubkin.viz.official_scene.OfficialViewer`: the simulated robot at the
 log's measured ``q`` (floating base, so it walks over the ground), every planned footprint (the
-sole contact boxes the log records, at each pose a foot rests on), the planned
+sole contact boxes the log records, at each pose a foot rests on), the footprints the step
+adjustment moved (where the feet landed instead), each push (an arrow from the base, along its
+direction, its length the impulse), the planned
 ZMP path, the measured ZMP trace (green where it kept 10 mm or more inside the support polygon, red
 where it did not) and two markers for the planned and measured ZMP at the time shown. The panel has
 a time slider, play and pause, a speed and the numbers of the time shown (margin, sole forces).
@@ -26,7 +28,7 @@ from ..robots.icub.official import icub_urdf
 from ..walking import contact_polygon
 from ..wholebody import Sole
 
-__all__ = ["WalkReplay", "load_walk_log", "footprints", "GOOD_MARGIN"]
+__all__ = ["WalkReplay", "load_walk_log", "footprints", "moved_footprints", "push_arrows", "GOOD_MARGIN"]
 
 #: the issue's bound on the measured ZMP's margin [m]: the trace is green at or above it, red below
 GOOD_MARGIN = 0.010
@@ -35,6 +37,7 @@ _KEYS = (
     "plan_soles", "sole_frames",
 )  # fmt: skip
 _GOOD, _BAD, _PLAN, _FOOT = (40, 180, 70), (230, 30, 30), (60, 110, 220), (90, 90, 90)
+_MOVED, _PUSH = (240, 140, 20), (200, 20, 160)
 
 
 def load_walk_log(path) -> dict[str, np.ndarray]:
@@ -74,6 +77,31 @@ def footprints(log: dict[str, np.ndarray], tol: float = 1e-6) -> list[np.ndarray
                 out.append(contact_polygon([soles[side]], [T]))
                 last = T
     return out
+
+
+def moved_footprints(log: dict[str, np.ndarray], tol: float = 1e-6) -> list[np.ndarray]:
+    """The footprints the step adjustment moved, where the feet landed instead (k, 2) outlines;
+    empty for a log without adjusted steps (or written before they were logged)."""
+    if "steps_pose" not in log or "planned_steps_pose" not in log:
+        return []
+    soles = {"l": Sole("l", log["plan_soles"][0]), "r": Sole("r", log["plan_soles"][1])}
+    out = []
+    for side, T, T_plan in zip(log["steps_side"], log["steps_pose"], log["planned_steps_pose"]):
+        if np.abs(T - T_plan).max() > tol:
+            out.append(contact_polygon([soles[str(side)]], [T]))
+    return out
+
+
+def push_arrows(log: dict[str, np.ndarray], scale: float = 0.02) -> np.ndarray:
+    """(k, 2, 3) segments: each push from the base's position at its start, along its direction,
+    ``scale`` [m per N s] of its impulse long; (0, 2, 3) without pushes."""
+    if "push_t" not in log or len(log["push_t"]) == 0:
+        return np.zeros((0, 2, 3), dtype=np.float32)
+    rows = np.clip(np.searchsorted(log["t"], log["push_t"]), 0, len(log["t"]) - 1)
+    start = log["q"][rows, :3]
+    length = scale * log["push_force"] * log["push_duration"]
+    end = start + np.column_stack([log["push_direction"] * length[:, None], np.zeros(len(rows))])
+    return np.stack([start, end], axis=1).astype(np.float32)
 
 
 def _closed(polygon: np.ndarray, z: float) -> np.ndarray:
@@ -121,6 +149,12 @@ class WalkReplay:
         s = viewer.server.scene
         for k, fp in enumerate(self.footprints):
             s.add_line_segments(f"/walk/footprints/{k}", points=_closed(fp, 0.001), colors=_FOOT, thickness=0.005)
+        self.moved = moved_footprints(self.log)
+        for k, fp in enumerate(self.moved):  # where the step adjustment put the feet instead
+            s.add_line_segments(f"/walk/moved/{k}", points=_closed(fp, 0.0015), colors=_MOVED, thickness=0.006)
+        self.pushes = push_arrows(self.log)
+        if len(self.pushes):
+            s.add_line_segments("/walk/pushes", points=self.pushes, colors=_PUSH, thickness=0.01)
         plan = np.column_stack([self.log["plan_zmp"], np.full(len(self.log["plan_zmp"]), 0.002)])
         s.add_line_segments(
             "/walk/zmp_plan",
@@ -138,8 +172,9 @@ class WalkReplay:
         self._zmp_plan_now = s.add_icosphere("/walk/zmp_plan_now", radius=0.01, color=_PLAN)
         gui = viewer.server.gui
         self._info = gui.add_markdown(
-            f"**walk replay**: {len(self.footprints)} footprints, {t[-1]:.2f} s; ZMP trace green where it kept "
-            f"{GOOD_MARGIN * 1e3:.0f} mm inside the support polygon, red where not; blue: the plan"
+            f"**walk replay**: {len(self.footprints)} footprints ({len(self.moved)} moved by the step adjustment: "
+            f"orange), {len(self.pushes)} pushes (magenta, 2 cm per N s), {t[-1]:.2f} s; ZMP trace green where it "
+            f"kept {GOOD_MARGIN * 1e3:.0f} mm inside the support polygon, red where not; blue: the plan"
         )
         self._slider = gui.add_slider("time [s]", min=0.0, max=float(t[-1]), step=0.01, initial_value=0.0)
         self._slider.on_update(lambda _e: None if self._syncing else self.show(self._slider.value))
