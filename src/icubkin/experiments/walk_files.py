@@ -8,6 +8,7 @@ contacts, the ZMP, the soles) describes the state at the same time ``t``. World 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -81,7 +82,7 @@ def save_log(run, path) -> Path:
     return path
 
 
-def _pushes(run) -> dict[str, np.ndarray]:
+def _pushes(run) -> dict[str, Any]:
     """The pushes for the log: ``push_t`` (k,) [s], ``push_force`` (k,) [N], ``push_duration`` (k,)
     [s], ``push_direction`` (k, 2) world-frame unit vectors."""
     pushes = run.settings.disturbances.pushes
