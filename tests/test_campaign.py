@@ -93,3 +93,18 @@ def test_four_trials_give_the_same_table_from_one_and_two_workers(tmp_path):
     # another seed's campaign in the same folder is refused, naming the problem
     other = ["campaign", "walk", "--trials", "4", "--seed", "6", "--steps", "2", "--impulse", "1:4"]
     assert main([*other, "--workers", "1", "--out", str(tmp_path / "w1")]) != 0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not HAS_SIM, reason="needs mujoco and icub-models")
+def test_a_model_error_trial_runs_to_its_end():
+    """Trial 0 of seed 0's model-error campaign (masses, friction, offsets, delay, noise, a 10 mm step
+    or plate): a foot pressed down on a floor piece's edge once made the truth's centre of pressure
+    raise (a negative vertical sum) and ended the campaign; now the trial finishes with its outcome."""
+    from icubkin.experiments.campaign import run_trial
+
+    spec = draw_trials(CampaignSettings(trials=1, seed=0, impulse=0.0, model_errors=True))[0]
+    assert spec.floor and spec.sensing == "robot"
+    row = run_trial(spec)
+    assert row["error"] == "" and row["steps_completed"] >= 0
+    assert row["survived"] == (not row["fell"] and row["steps_completed"] == 10)

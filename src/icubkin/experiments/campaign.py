@@ -158,12 +158,15 @@ def run_trial(spec: TrialSpec) -> dict:
             robot=s.robot, steps=s.steps, disturbances=world, sensing=spec.sensing, step_adjustment=s.step_adjustment
         )
     )
-    summary = exp.summary(exp.run())
+    row = {k: v for k, v in asdict(spec).items() if k != "settings"}
+    row["friction"] = float("nan") if spec.friction is None else spec.friction
+    try:
+        summary = exp.summary(exp.run())
+    except IcubkinError as e:  # one trial's failure is its row, not the campaign's end
+        return {**row, **_failed(str(e))}
     survived = (not summary["fell"]) and summary["steps_completed"] == summary["steps_planned"]
     margin = summary["min_zmp_margin_m"]
-    row = {k: v for k, v in asdict(spec).items() if k != "settings"}
     row.update(
-        friction=float("nan") if spec.friction is None else spec.friction,
         survived=bool(survived),
         fell=bool(summary["fell"]),
         fall_time_s=float("nan") if summary["fall_time_s"] is None else float(summary["fall_time_s"]),
@@ -171,8 +174,24 @@ def run_trial(spec: TrialSpec) -> dict:
         min_zmp_margin_m=float("nan") if margin is None else float(margin),
         max_foot_slip_m=float(summary["max_foot_slip_m"]),
         adjustments=int(sum(a["applied"] for a in summary["step_adjustments"])),
+        error="",
     )
     return row
+
+
+def _failed(reason: str) -> dict:
+    """The outcome columns of a trial that raised: not survived, the reason in ``error``."""
+    nan = float("nan")
+    return dict(
+        survived=False,
+        fell=False,
+        fall_time_s=nan,
+        steps_completed=0,
+        min_zmp_margin_m=nan,
+        max_foot_slip_m=nan,
+        adjustments=0,
+        error=reason,
+    )
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:

@@ -12,13 +12,15 @@ and then writes:
   direction, 90 the robot's left) and gait phase (radius), survived or fallen; ``survival_impulse.png``:
   survival against the impulse (binned) when the impulse varies;
 - ``summary.json``: the survival rate with its 95 % Wilson interval, per direction sector (sagittal:
-  within 45 degrees of forward or backward; lateral: the rest), the wall time and the workers.
+  within 45 degrees of forward or backward; lateral: the rest), the wall time and the workers, and
+  the trials that raised (each counted as not survived, its reason in the table's ``error``).
 
 SI units, degrees for directions.
 """
 
 from __future__ import annotations
 
+import csv
 import json
 import time
 from dataclasses import asdict
@@ -90,8 +92,10 @@ def _table(rows: list[dict], out: Path) -> None:
     }
     ds = xr.Dataset(data, coords={"trial": [r["index"] for r in rows]})
     ds.to_zarr(out / "trials.zarr", mode="w", zarr_format=2)  # v2: its string columns have a spec
-    lines = [",".join(columns)] + [",".join(str(r[c]) for c in columns) for r in rows]
-    (out / "trials.csv").write_text("\n".join(lines) + "\n")
+    with open(out / "trials.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def _plots(rows: list[dict], settings: CampaignSettings, out: Path) -> list[str]:
@@ -158,6 +162,7 @@ def run_campaign(settings: CampaignSettings, out, scheduler: str | None = None, 
             k: _rate([r for r in table if _sector(r["direction_deg"]) == k]) for k in ("sagittal", "lateral")
         },
         "fall_times_s": sorted(r["fall_time_s"] for r in table if r["fell"]),
+        "errors": [{"trial": r["index"], "error": r["error"]} for r in table if r.get("error")],
         "step_adjustments_per_trial": float(np.mean([r["adjustments"] for r in table])),
         "resumed_trials": resumed,
         "workers": workers,

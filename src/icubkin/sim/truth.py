@@ -118,7 +118,12 @@ class TruthReader:
             if forces[i, 2] > CONTACT_N:
                 touching.append(self.boxes[i])
                 at.append(poses[i])
-        if touching:
+        if touching and np.concatenate(fs)[:, 2].sum() <= 0.0:
+            # a foot pulled down on an edge of a floor piece (its contacts' normals point down) as much
+            # as the other pushes: the loaded feet alone have a centre of pressure
+            loaded = [i for i in range(len(pts)) if fs[i][:, 2].sum() > CONTACT_N]
+            pts, fs = [pts[i] for i in loaded], [fs[i] for i in loaded]
+        if touching and pts:
             zmp = wb.center_of_pressure(np.concatenate(pts), np.concatenate(fs))
             margin = wb.stability_margin(zmp, wb.support_polygon(touching, at))
         else:

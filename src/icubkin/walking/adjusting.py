@@ -141,6 +141,31 @@ class FootstepAdjuster:
             self._qp = qp = StepAdjuster(omega, self.s.bounds, self.s.weights, _LANDING_MARGIN, coupling)
         return qp
 
+    def _answer(self, plan: WalkPlan, stance: str, T_stance, step: Footstep, after, elapsed: float, error):
+        """The QP's answer for ``step`` swung from the ``stance`` sole at ``T_stance`` (4, 4), ``elapsed``
+        [s] after its lift-off, the DCM ``error`` (2,) [m] off the plan; None when the QP fails."""
+        offset = plan.params.zmp_offset
+        u0 = zmp_point(T_stance, stance, offset)
+        nominal = zmp_point(step.pose, step.side, offset)
+        b_nom = plan.dcm[plan.index(step.t_end)] - nominal
+        # the DCM that lands nominally under the QP's pendulum, then the error on top
+        consistent = u0 + (nominal + b_nom - u0) * np.exp(-plan.omega * (step.duration - elapsed))
+        # the double support after the landing moves the ZMP from the stance point to the landing's:
+        # the landing's DCM offset depends on where it is (the last step: the final one, as if to it)
+        support = after.t_start - step.t_end if after is not None else plan.params.double_support
+        f = double_support_coupling(plan.omega, support)
+        answer = self._solver(plan.omega, f).solve(
+            elapsed=elapsed,
+            dcm=consistent + error,
+            stance_point=u0,
+            stance_yaw=yaw_of(T_stance),
+            swing_side=step.side,
+            nominal_point=nominal,
+            nominal_duration=step.duration,
+            nominal_offset=b_nom,
+        )
+        return answer if answer.success else None
+
     def adjust(self, planner: DcmPlanner, t: float, com, com_vel, dcm_error) -> WalkPlan | None:
         """The re-planned walk when the swing in progress at ``t`` [s] must land elsewhere, given the
         measured CoM ``com`` (3,) [m], its velocity ``com_vel`` (3,) [m/s] and the DCM's error
@@ -157,46 +182,26 @@ class FootstepAdjuster:
         if not steps or not steps[0].t_start < tk < steps[0].t_end - self.s.freeze:
             return None
         swing = steps[0]
-        stance = "r" if swing.side == "l" else "l"
-        offset = plan.params.zmp_offset
-        T_stance = plan.sole(stance)[k]
-        u0 = zmp_point(T_stance, stance, offset)
-        nominal = zmp_point(swing.pose, swing.side, offset)
-        k_land = plan.index(swing.t_end)
-        b_nom = plan.dcm[k_land] - nominal
-        # the DCM that lands nominally under the QP's pendulum, plus the error the ankles cannot take
-        consistent = u0 + (nominal + b_nom - u0) * np.exp(-plan.omega * (swing.t_end - tk))
         error = np.asarray(dcm_error, dtype=float)[:2]
         if float(np.linalg.norm(error)) <= self.s.ankle_room:
             return None
-        xi = consistent + error
-        # the re-plan starts from the same DCM the QP answered (the filtered one: a raw DCM's noise,
-        # times exp(omega T), would swing the landing back and forth), the CoM where it is
-        com = np.asarray(com, dtype=float)
-        com_vel = np.asarray(com_vel, dtype=float).copy()
-        com_vel[:2] = plan.omega * (plan.dcm[k] + error - com[:2])
-        # the double support after the landing moves the ZMP from the stance point to the landing's:
-        # the landing's DCM offset depends on where it is (the last step: the final one, as if to it)
-        support = steps[1].t_start - swing.t_end if len(steps) > 1 else plan.params.double_support
-        answer = self._solver(plan.omega, double_support_coupling(plan.omega, support)).solve(
-            elapsed=tk - swing.t_start,
-            dcm=xi,
-            stance_point=u0,
-            stance_yaw=yaw_of(T_stance),
-            swing_side=swing.side,
-            nominal_point=nominal,
-            nominal_duration=swing.duration,
-            nominal_offset=b_nom,
-        )
-        if not answer.success:
+        stance = "r" if swing.side == "l" else "l"
+        after = steps[1] if len(steps) > 1 else None
+        answer = self._answer(plan, stance, plan.sole(stance)[k], swing, after, tk - swing.t_start, error)
+        if answer is None:
             return None
         shift = np.asarray(answer.shift, dtype=float)
         retime = round(float(answer.retime) / plan.dt) * plan.dt  # touch-downs stay on the plan's samples
         if np.linalg.norm(shift) < self.s.trigger and abs(retime) < self.s.retime_trigger:
             return None
+        # the re-plan starts from the same DCM the QP answered (the filtered one: a raw DCM's noise,
+        # times exp(omega T), would swing the landing back and forth), the CoM where it is
+        com = np.asarray(com, dtype=float)
+        com_vel = np.asarray(com_vel, dtype=float).copy()
+        com_vel[:2] = plan.omega * (plan.dcm[k] + error - com[:2])
         resume = _swing_state(plan, k, swing)
         moved = [Footstep(swing.side, _moved(swing.pose, shift), swing.t_start, swing.t_end + retime, resume)]
-        moved += [Footstep(s.side, _moved(s.pose, shift), s.t_start + retime, s.t_end + retime) for s in steps[1:]]
+        moved += [Footstep(st.side, _moved(st.pose, shift), st.t_start + retime, st.t_end + retime) for st in steps[1:]]
         try:
             new = planner.replan(tk, com, com_vel, moved, zmp_margin=self.s.replan_margin)
         except WalkingError as e:
