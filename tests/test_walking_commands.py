@@ -108,3 +108,18 @@ def test_a_command_changed_mid_walk_on_the_kinematic_plant():
     np.testing.assert_allclose(lengths, 0.15, atol=1e-9)  # every later step at the new speed
     foot = robot.feet[0 if steps[-1].side == "l" else 1]
     np.testing.assert_allclose(robot.tree.fk(plant.truth().q, foot.sole)[:2, 3], steps[-1].pose[:2, 3], atol=1e-3)
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--command", "0:0.1:0:0", "--step-length", "0.1"], "does not go with --step-length"),
+        (["--command", "1.0:0.1:0:0"], "its time must be 0"),
+        (["--command", "0:0.1:0"], "T:VX:VY:WZ"),
+    ],
+)
+def test_the_cli_refuses_commands_that_cannot_start_a_walk(tmp_path, capsys, extra, match):
+    from icubkin.cli.main import main
+
+    assert main(["walk", *extra, "--out", str(tmp_path), "--no-render"]) != 0
+    assert match in capsys.readouterr().err
