@@ -133,7 +133,10 @@ def section(res: Results) -> list[Block]:
             "the divergent component of motion of the linear inverted pendulum (the iCub's walking-controllers, after "
             "Englsberger et al. 2015) and minimum-jerk swing feet; at 100 Hz the whole-body IK tracks the plan (both "
             "soles as hard constraints, the CoM, the pelvis and the chest upright, a posture) and its joints feed the "
-            "position servos; one feedback reads the simulated robot back, a DCM stabilizer on the CoM target. "
+            "position servos. The controller knows the robot only through its sensors (leg odometry: the head "
+            "IMU, the encoders and the feet's F/T sensors); a DCM stabilizer moves the CoM target, the ankles "
+            "yield to the measured centres of pressure (damping control) and a push the ankles cannot take "
+            "moves the swing foot's landing (step adjustment). "
             f"This run ({x.setting}): {w['steps']} steps of {w['step_length_m']:g} m and {w['step_duration_s']:g} s, "
             f"{w['width_m']:g} m wide, {s['simulated_s']:.1f} s simulated."
         ),
